@@ -1,0 +1,192 @@
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <numbers>
+
+#include <opencv2/core/version.hpp>
+
+#include "apps/commands.h"
+#include "apps/progress.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "datasets/synthetic_world.h"
+#include "descriptors/descriptor.h"
+#include "descriptors/presets.h"
+#include "eval/run_folder.h"
+#include "matching/sad_kernels.h"
+
+namespace ratvision::apps {
+namespace {
+
+std::string timestamp(const char* format) {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+
+eval::DescriptorSpec specOf(const descriptors::Preset& p) {
+  return {p.name, p.name, p.source, p.descriptor, p.options};
+}
+
+double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
+
+Json softwareJson() {
+  return {{"ratvision", RATVISION_VERSION},
+          {"opencv", CV_VERSION},
+          {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
+          {"compiler", __VERSION__},
+          {"avx2", matching::cpuHasAvx2()}};
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app, BenchArgs& a) {
+  CLI::App* c = app.add_subcommand(
+      "bench", "Loop-closure benchmark: every descriptor, retrieval and learning mode, a run folder");
+  c->add_option("--ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
+  c->add_option("--query", a.query, "Query traversal: image folder, matched against all references");
+  c->add_option("--images", a.images, "One sequence: image folder, each frame matched against its past");
+  c->add_option("--video", a.video, "One sequence from a video file");
+  c->add_option("--gt", a.gt, "Ground-truth match list CSV query,ref[,hard] (0-based)");
+  c->add_option("--gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
+  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)");
+  c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
+      ->capture_default_str();
+  c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
+  c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
+  c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
+  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")->capture_default_str();
+  c->add_option("--k", a.top_k, "Matches kept per query")->capture_default_str()->check(CLI::PositiveNumber);
+  c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "exact"}));
+  c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
+  c->add_flag("--force", a.force, "Replace a non-empty run folder");
+  c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
+  c->add_flag("--quiet", a.quiet, "No progress output");
+}
+
+int runBench(const BenchArgs& a, const std::string& command_line) {
+  const bool two = !a.ref.empty() || !a.query.empty();
+  const bool one = !a.images.empty() || !a.video.empty();
+  if (two && (a.ref.empty() || a.query.empty())) throwConfig("--ref and --query go together");
+  if (two && one) throwConfig("give either --ref/--query or --images/--video, not both");
+  if (!a.images.empty() && !a.video.empty()) throwConfig("give --images or --video, not both");
+  const bool synthetic = !two && !one;
+  if (!synthetic && a.gt.empty() && a.gt_positions.empty())
+    throwConfig("real data needs ground truth: --gt FILE or --gt-positions FILE");
+  if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
+  if (two && !a.gt_positions.empty()) throwConfig("--gt-positions works for one sequence; use --gt for two traversals");
+  if (synthetic && (!a.gt.empty() || !a.gt_positions.empty()))
+    throwConfig("--gt needs data: --ref/--query, --images or --video");
+  if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
+
+  const std::string out = a.out.empty() ? "runs/" + timestamp("%Y%m%d-%H%M%S") : a.out;
+  eval::checkOutputFolder(out, a.force);
+
+  // The data and its ground truth.
+  std::unique_ptr<datasets::Sequence> ref, query;
+  datasets::GroundTruth gt;
+  Json dataset;
+  if (synthetic) {
+    datasets::SynthOptions so;
+    if (!a.synth_config.empty()) {
+      so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
+    }
+    datasets::SyntheticWorld world(so);
+    const double radius = a.gt_radius < 0 ? 0.5 : a.gt_radius;
+    gt = datasets::revisitsFromPoses(world.poses(), radius, a.min_gap, headingTolerance(a.gt_heading_deg));
+    ref = datasets::openSynthetic(so);
+    dataset = {{"posing", "one_sequence"},
+               {"source", "synthetic"},
+               {"synthetic", optionsToJson(so)},
+               {"ground_truth", {{"from", "poses"}, {"radius_m", radius}, {"heading_deg", a.gt_heading_deg}}}};
+  } else if (two) {
+    ref = datasets::openImageFolder(a.ref);
+    query = datasets::openImageFolder(a.query);
+    gt = datasets::loadMatchList(a.gt, query->size(), ref->size());
+    dataset = {{"posing", "two_traversals"},
+               {"ref", a.ref},
+               {"query", a.query},
+               {"ground_truth", {{"from", "match_list"}, {"file", a.gt}}}};
+  } else {
+    ref = a.images.empty() ? datasets::openVideo(a.video) : datasets::openImageFolder(a.images);
+    if (!a.gt.empty()) {
+      gt = datasets::loadMatchList(a.gt, ref->size(), ref->size());
+      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}};
+    } else {
+      bool has_theta = false;
+      auto poses = datasets::loadPositions(a.gt_positions, ref->size(), &has_theta);
+      const double radius = a.gt_radius < 0 ? 1.0 : a.gt_radius;
+      gt = datasets::revisitsFromPoses(poses, radius, a.min_gap,
+                                       has_theta ? headingTolerance(a.gt_heading_deg) : -1.0);
+      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.gt_positions}, {"radius_m", radius},
+                                 {"heading_deg", has_theta ? Json(a.gt_heading_deg) : Json(nullptr)}};
+    }
+    dataset["posing"] = "one_sequence";
+    dataset["source"] = ref->source();
+  }
+  dataset["ground_truth"]["pairs"] = gt.numPairs();
+
+  // The descriptor runs.
+  std::vector<eval::DescriptorSpec> specs;
+  for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
+  if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
+  if (specs.empty()) {
+    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object()});
+    if (synthetic) {
+      const cv::Size size = ref->frame(0).size();
+      for (const auto& p : descriptors::builtinPresets()) {
+        try {
+          descriptors::Descriptor::create(p.descriptor, p.options)->checkImageSize(size);
+          specs.push_back(specOf(p));
+        } catch (const Error&) {
+          // presets that do not fit the synthetic frames are left out of the default run
+        }
+      }
+    }
+  }
+
+  eval::Posing posing;
+  posing.ref = ref.get();
+  posing.query = query.get();
+  posing.gt = &gt;
+  posing.min_gap = a.min_gap;
+  eval::BenchmarkOptions options;
+  options.top_k = a.top_k;
+  options.store_path = matching::parseStorePath(a.store);
+  options.skip_bad_frames = a.skip_bad_frames;
+
+  if (!a.quiet) {
+    std::fprintf(stderr, "ratvision bench: %zu + %zu frames, min gap %zu frames, %zu ground-truth pairs, store %s\n",
+                 ref->size(), query ? query->size() : size_t{0}, a.min_gap, gt.numPairs(), a.store.c_str());
+  }
+  Progress progress(a.quiet);
+  const auto t0 = std::chrono::steady_clock::now();
+  eval::BenchmarkResult result = eval::runBenchmark(
+      specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
+  progress.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  Json context = {{"command_line", command_line},
+                  {"created", timestamp("%Y-%m-%dT%H:%M:%S%z")},
+                  {"software", softwareJson()},
+                  {"dataset", dataset},
+                  {"config", {{"min_gap", a.min_gap}, {"top_k", a.top_k}, {"store", a.store},
+                              {"skip_bad_frames", a.skip_bad_frames}}},
+                  {"total_seconds", seconds}};
+  std::fputs(eval::formatTable(result).c_str(), stdout);
+  eval::writeRunFolder(result, context, out, a.force);
+  if (!result.bad_frames.empty() && !a.quiet)
+    std::fprintf(stderr, "skipped %zu undecodable frames (listed in results.json)\n", result.bad_frames.size());
+  if (!a.quiet) std::fprintf(stderr, "wrote %s (%.1f s)\n", out.c_str(), seconds);
+  return 0;
+}
+
+}  // namespace ratvision::apps

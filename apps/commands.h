@@ -1,0 +1,39 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace ratvision::apps {
+
+struct BenchArgs {
+  std::string ref, query, images, video;
+  std::string gt, gt_positions;
+  double gt_radius = -1.0;        // metres; -1 = 1.0 for files, 0.5 for the synthetic world
+  double gt_heading_deg = 45.0;   // heading tolerance when poses carry theta; -1 = ignore
+  std::vector<std::string> presets;
+  std::string config, synth_config;
+  size_t min_gap = 50;
+  size_t top_k = 10;
+  std::string store = "fast";
+  std::string out;
+  bool force = false, skip_bad_frames = false, quiet = false;
+};
+
+struct SynthArgs {
+  std::string out, config;
+  double gt_radius = 0.5;
+  double gt_heading_deg = 45.0;
+  size_t min_gap = 50;
+  bool force = false;
+};
+
+void addBenchCommand(CLI::App& app, BenchArgs& args);
+void addSynthCommand(CLI::App& app, SynthArgs& args);
+void addPresetsCommand(CLI::App& app);
+int runBench(const BenchArgs& args, const std::string& command_line);
+int runSynth(const SynthArgs& args);
+int runPresets();
+
+}  // namespace ratvision::apps

@@ -1,0 +1,72 @@
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+
+#include "apps/commands.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "datasets/ground_truth.h"
+#include "datasets/synthetic_world.h"
+#include "descriptors/presets.h"
+#include "eval/run_folder.h"
+
+namespace ratvision::apps {
+namespace fs = std::filesystem;
+
+void addSynthCommand(CLI::App& app, SynthArgs& a) {
+  CLI::App* c = app.add_subcommand(
+      "synth", "Write the synthetic world: frame PNGs, poses.csv and ground_truth.csv (one sequence)");
+  c->add_option("--out", a.out, "Output folder")->required();
+  c->add_option("--config", a.config, "Synthetic world options JSON");
+  c->add_option("--gt-radius", a.gt_radius, "Revisit radius, metres")->capture_default_str();
+  c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance, degrees (-1 = ignore)")
+      ->capture_default_str();
+  c->add_option("--min-gap", a.min_gap, "Minimum frame gap of a revisit")->capture_default_str();
+  c->add_flag("--force", a.force, "Replace a non-empty output folder");
+}
+
+int runSynth(const SynthArgs& a) {
+  eval::checkOutputFolder(a.out, a.force);
+  datasets::SynthOptions options;
+  if (!a.config.empty()) options = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.config), a.config);
+  datasets::SyntheticWorld world(options);
+  const double heading = a.gt_heading_deg < 0 ? -1.0 : a.gt_heading_deg * std::numbers::pi / 180.0;
+  const datasets::GroundTruth gt = datasets::revisitsFromPoses(world.poses(), a.gt_radius, a.min_gap, heading);
+
+  // Write into a sibling folder and rename, so `out` is absent or complete.
+  const fs::path out(a.out);
+  const fs::path tmp = out.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) throwOutput(tmp.string() + ": cannot create folder: " + ec.message());
+  try {
+    datasets::writeSyntheticDataset(world, tmp);
+    std::string csv = "query,ref\n";
+    for (size_t q = 0; q < gt.numQueries(); ++q)
+      for (uint32_t r : gt.refsOf(static_cast<uint32_t>(q))) csv += std::to_string(q) + "," + std::to_string(r) + "\n";
+    writeFileAtomic(tmp / "ground_truth.csv", csv);
+    writeFileAtomic(tmp / "synth.json", optionsToJson(options).dump(2) + "\n");
+    if (fs::exists(out)) fs::remove_all(out);
+    fs::rename(tmp, out);
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  std::printf("wrote %zu frames, poses.csv and ground_truth.csv (%zu pairs) to %s\n", world.size(),
+              gt.numPairs(), a.out.c_str());
+  return 0;
+}
+
+void addPresetsCommand(CLI::App& app) {
+  app.add_subcommand("presets", "List the built-in descriptor presets and their sources");
+}
+
+int runPresets() {
+  for (const auto& p : descriptors::builtinPresets()) {
+    std::printf("%-26s %-18s %s\n", p.name.c_str(), p.descriptor.c_str(), p.source.c_str());
+  }
+  return 0;
+}
+
+}  // namespace ratvision::apps

@@ -1,0 +1,3 @@
+ratvision_add_module(common
+  SOURCES file_io.cpp
+  PUBLIC_DEPS nlohmann_json::nlohmann_json)

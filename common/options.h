@@ -1,0 +1,123 @@
+#pragma once
+
+// Options structs expose their fields once, through a member template
+//   template <class V> void visit(V& v) { v("key", key_, "unit and meaning"); }
+// and these helpers read them from JSON (rejecting unknown keys and wrong
+// types) and write them back, so the key names live in one place.
+
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+
+namespace ratvision {
+
+using Json = nlohmann::json;
+
+namespace detail {
+
+class JsonReader {
+ public:
+  JsonReader(const Json& json, std::string where) : json_(json), where_(std::move(where)) {}
+
+  template <class T>
+  void operator()(const char* key, T& value, const char* /*doc*/ = "") {
+    valid_.push_back(key);
+    auto it = json_.find(key);
+    if (it == json_.end()) return;
+    read(key, *it, value);
+  }
+
+  void finish() const {
+    for (const auto& [key, unused] : json_.items()) {
+      bool known = false;
+      for (const auto& v : valid_) known = known || v == key;
+      if (!known) {
+        std::string list;
+        for (const auto& v : valid_) list += (list.empty() ? "" : ", ") + v;
+        throwConfig(where_ + ": unknown key '" + key + "'; valid keys: " + list);
+      }
+    }
+  }
+
+ private:
+  [[noreturn]] void wrongType(const char* key, const Json& j, const char* want) const {
+    throwConfig(where_ + ": key '" + key + "' must be " + want + ", got " + j.dump());
+  }
+  void read(const char* key, const Json& j, bool& out) const {
+    if (!j.is_boolean()) wrongType(key, j, "true or false");
+    out = j.get<bool>();
+  }
+  void read(const char* key, const Json& j, std::string& out) const {
+    if (!j.is_string()) wrongType(key, j, "a string");
+    out = j.get<std::string>();
+  }
+  template <class T>
+    requires std::is_integral_v<T>
+  void read(const char* key, const Json& j, T& out) const {
+    if (!j.is_number_integer()) wrongType(key, j, "an integer");
+    if constexpr (std::is_unsigned_v<T>) {
+      if (j.is_number_integer() && !j.is_number_unsigned() && j.get<int64_t>() < 0)
+        wrongType(key, j, "a non-negative integer");
+    }
+    out = j.get<T>();
+  }
+  void read(const char* key, const Json& j, double& out) const {
+    if (!j.is_number()) wrongType(key, j, "a number");
+    out = j.get<double>();
+  }
+  const Json& json_;
+  std::string where_;
+  std::vector<std::string> valid_;
+};
+
+struct JsonWriter {
+  Json json = Json::object();
+  template <class T>
+  void operator()(const char* key, T& value, const char* /*doc*/ = "") {
+    json[key] = value;
+  }
+};
+
+}  // namespace detail
+
+/// Reads an options struct from a JSON object: defaults for absent keys, an
+/// error naming `where` and the key for unknown keys, wrong types and values
+/// that the struct's check() rejects.
+template <class Options>
+Options optionsFromJson(const Json& json, const std::string& where) {
+  if (!json.is_object()) throwConfig(where + ": expected a JSON object, got " + json.dump());
+  Options options;
+  detail::JsonReader reader(json, where);
+  options.visit(reader);
+  reader.finish();
+  options.check(where);
+  return options;
+}
+
+/// Every field of an options struct as a JSON object (the resolved config).
+template <class Options>
+Json optionsToJson(Options options) {
+  detail::JsonWriter writer;
+  options.visit(writer);
+  return writer.json;
+}
+
+/// Throws a config error unless lo <= value <= hi (NaN is always rejected).
+template <class T>
+void checkRange(const std::string& where, const char* key, T value, T lo, T hi) {
+  bool ok = value >= lo && value <= hi;
+  if constexpr (std::is_floating_point_v<T>) ok = ok && !std::isnan(value);
+  if (!ok) {
+    throwConfig(where + ": key '" + key + "' = " + Json(value).dump() + " is out of range [" +
+                Json(lo).dump() + ", " + Json(hi).dump() + "]");
+  }
+}
+
+}  // namespace ratvision

@@ -1,0 +1,27 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace ratvision::datasets {
+
+/// One data row of a CSV file, with its 1-based line number for messages.
+struct CsvRow {
+  size_t line = 0;
+  std::vector<std::string> fields;
+};
+
+/// Reads a comma-separated file. Blank lines are skipped; a first line whose
+/// first field is not a number is taken as a header and skipped.
+std::vector<CsvRow> readCsv(const std::filesystem::path& path);
+
+/// Parses field `column` of `row` as a number; throws an input error naming
+/// file, line and column when it is missing or not a number.
+double csvNumber(const std::filesystem::path& path, const CsvRow& row, size_t column);
+
+/// As csvNumber, but the value must be a non-negative integer below `limit`.
+size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t column,
+                size_t limit, const char* what);
+
+}  // namespace ratvision::datasets

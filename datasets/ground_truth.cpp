@@ -1,0 +1,101 @@
+#include "datasets/ground_truth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "common/error.h"
+#include "datasets/csv.h"
+
+namespace ratvision::datasets {
+
+GroundTruth::GroundTruth(size_t num_queries, size_t num_refs)
+    : refs_(num_queries), num_refs_(num_refs) {}
+
+void GroundTruth::add(uint32_t query, uint32_t ref) {
+  auto& refs = refs_.at(query);
+  auto it = std::lower_bound(refs.begin(), refs.end(), ref);
+  if (it == refs.end() || *it != ref) refs.insert(it, ref);
+}
+
+bool GroundTruth::contains(uint32_t query, uint32_t ref) const {
+  if (query >= refs_.size()) return false;
+  return std::binary_search(refs_[query].begin(), refs_[query].end(), ref);
+}
+
+bool GroundTruth::hasRefBefore(uint32_t query, uint32_t ref_end) const {
+  if (query >= refs_.size()) return false;
+  return !refs_[query].empty() && refs_[query].front() < ref_end;
+}
+
+size_t GroundTruth::numPairs() const {
+  size_t n = 0;
+  for (const auto& r : refs_) n += r.size();
+  return n;
+}
+
+GroundTruth GroundTruth::asOneSequence() const {
+  size_t n = num_refs_ + refs_.size();
+  GroundTruth out(n, n);
+  for (size_t q = 0; q < refs_.size(); ++q) {
+    for (uint32_t r : refs_[q]) out.add(static_cast<uint32_t>(num_refs_ + q), r);
+  }
+  return out;
+}
+
+GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries,
+                          size_t num_refs) {
+  GroundTruth gt(num_queries, num_refs);
+  for (const CsvRow& row : readCsv(path)) {
+    size_t q = csvIndex(path, row, 0, num_queries, "query");
+    size_t r = csvIndex(path, row, 1, num_refs, "ref");
+    if (row.fields.size() > 2) csvNumber(path, row, 2);  // hard flag must be numeric
+    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r));
+  }
+  if (gt.numPairs() == 0) throwInput(path.string() + ": no ground-truth pairs");
+  return gt;
+}
+
+std::vector<Pose2> loadPositions(const std::filesystem::path& path, size_t num_frames,
+                                 bool* has_theta) {
+  std::vector<Pose2> poses(num_frames);
+  std::vector<bool> seen(num_frames, false);
+  bool theta = true;
+  for (const CsvRow& row : readCsv(path)) {
+    size_t f = csvIndex(path, row, 0, num_frames, "frame");
+    poses[f].x = csvNumber(path, row, 1);
+    poses[f].y = csvNumber(path, row, 2);
+    if (row.fields.size() > 3) {
+      poses[f].theta = csvNumber(path, row, 3);
+    } else {
+      theta = false;
+    }
+    seen[f] = true;
+  }
+  for (size_t f = 0; f < num_frames; ++f) {
+    if (!seen[f]) throwInput(path.string() + ": no position for frame " + std::to_string(f));
+  }
+  if (has_theta) *has_theta = theta;
+  return poses;
+}
+
+GroundTruth revisitsFromPoses(const std::vector<Pose2>& poses, double radius, size_t min_gap,
+                              double max_heading_diff) {
+  GroundTruth gt(poses.size(), poses.size());
+  const double r2 = radius * radius;
+  for (size_t t = min_gap + 1; t < poses.size(); ++t) {
+    for (size_t r = 0; r + min_gap < t; ++r) {
+      double dx = poses[t].x - poses[r].x;
+      double dy = poses[t].y - poses[r].y;
+      if (dx * dx + dy * dy > r2) continue;
+      if (max_heading_diff >= 0) {
+        double d = std::remainder(poses[t].theta - poses[r].theta, 2 * std::numbers::pi);
+        if (std::abs(d) > max_heading_diff) continue;
+      }
+      gt.add(static_cast<uint32_t>(t), static_cast<uint32_t>(r));
+    }
+  }
+  return gt;
+}
+
+}  // namespace ratvision::datasets

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "common/types.h"
+
+namespace ratvision::datasets {
+
+/// True (query, ref) pairs. For two traversals, query indexes the query
+/// traversal and ref the reference traversal; for one sequence both index
+/// the same sequence and ref < query.
+class GroundTruth {
+ public:
+  GroundTruth() = default;
+  GroundTruth(size_t num_queries, size_t num_refs);
+
+  void add(uint32_t query, uint32_t ref);
+  /// The true refs of a query, sorted ascending.
+  const std::vector<uint32_t>& refsOf(uint32_t query) const { return refs_[query]; }
+  bool contains(uint32_t query, uint32_t ref) const;
+  /// Whether the query has a true ref r with r < ref_end (reachable when only
+  /// refs [0, ref_end) are eligible).
+  bool hasRefBefore(uint32_t query, uint32_t ref_end) const;
+  size_t numQueries() const { return refs_.size(); }
+  size_t numRefs() const { return num_refs_; }
+  size_t numPairs() const;
+
+  /// The same pairs for the two traversals played as one sequence of
+  /// num_refs + num_queries frames: (q, r) becomes (num_refs + q, r).
+  GroundTruth asOneSequence() const;
+
+ private:
+  std::vector<std::vector<uint32_t>> refs_;
+  size_t num_refs_ = 0;
+};
+
+/// Reads a `query,ref[,hard]` CSV of 0-based indices (a header line is
+/// allowed). Throws an input error naming file and line for a non-number, a
+/// negative index or one beyond num_queries / num_refs.
+GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries, size_t num_refs);
+
+/// Reads a `frame,x,y[,theta]` CSV (metres, radians; header allowed) with one
+/// row per frame 0..num_frames-1. has_theta tells whether theta was given.
+std::vector<Pose2> loadPositions(const std::filesystem::path& path, size_t num_frames,
+                                 bool* has_theta = nullptr);
+
+/// Revisits of one sequence: (t, r) is a pair when r < t - min_gap, the two
+/// positions are within radius metres and, when max_heading_diff >= 0, their
+/// headings differ by at most max_heading_diff radians.
+GroundTruth revisitsFromPoses(const std::vector<Pose2>& poses, double radius, size_t min_gap,
+                              double max_heading_diff);
+
+}  // namespace ratvision::datasets

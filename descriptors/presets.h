@@ -1,0 +1,34 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/options.h"
+
+namespace ratvision::descriptors {
+
+/// A named descriptor configuration with the source of its values. Preset
+/// files live in config/ and are compiled into the binary.
+struct Preset {
+  std::string name;
+  std::string source;
+  std::string descriptor;
+  Json options = Json::object();
+};
+
+/// The presets of config/*.json, sorted by name.
+const std::vector<Preset>& builtinPresets();
+
+/// The built-in preset of that name; throws a config error listing the
+/// valid names otherwise.
+const Preset& findPreset(const std::string& name);
+
+/// Reads a config file of the preset form {"descriptor": ..., "options":
+/// {...}, "source": ...}; throws a config error naming the file and key.
+Preset loadConfigFile(const std::filesystem::path& path);
+
+/// Parses the preset form from JSON; `where` names it in errors.
+Preset parsePreset(const Json& json, const std::string& name, const std::string& where);
+
+}  // namespace ratvision::descriptors

@@ -1,0 +1,188 @@
+#include "eval/benchmark.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "common/error.h"
+#include "descriptors/descriptor.h"
+
+namespace ratvision::eval {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct ActiveRun {
+  std::unique_ptr<descriptors::Descriptor> descriptor;
+  std::vector<std::optional<descriptors::DenseDescriptor>> values;  // per frame, refs first
+  double describe_ms = 0.0;
+  size_t described = 0;
+};
+
+// Retrieval: each query against the eligible entries of one store.
+void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
+                  const BenchmarkOptions& options, const ProgressFn& progress) {
+  const size_t n_ref = posing.ref->size();
+  const size_t n_all = run.values.size();
+  const auto& first = *std::find_if(run.values.begin(), run.values.end(),
+                                    [](const auto& v) { return v.has_value(); });
+  matching::TemplateStore store(first->rows, first->cols, run.descriptor->comparison(),
+                                options.store_path);
+  // Store entries are the reference frames (two traversals) or all frames.
+  const size_t n_entries_frames = posing.twoTraversals() ? n_ref : n_all;
+  std::vector<uint32_t> entry_frame;
+  for (size_t f = 0; f < n_entries_frames; ++f) {
+    if (!run.values[f]) continue;
+    store.add(*run.values[f]);
+    entry_frame.push_back(static_cast<uint32_t>(f));
+  }
+  const size_t q_begin = posing.twoTraversals() ? n_ref : 0;
+  const size_t n_queries = n_all - q_begin;
+  const bool keep_matrix = n_queries <= options.max_matrix_frames &&
+                           n_entries_frames <= options.max_matrix_frames;
+  if (keep_matrix) {
+    out.distances = cv::Mat1f(static_cast<int>(n_queries), static_cast<int>(n_entries_frames),
+                              std::numeric_limits<float>::quiet_NaN());
+  }
+  auto t0 = Clock::now();
+  size_t timed = 0;
+  for (size_t qi = 0; qi < n_queries; ++qi) {
+    const size_t f = q_begin + qi;
+    if (progress && qi % 64 == 0) progress(out.spec.label + ": retrieval", qi, n_queries);
+    if (!run.values[f]) continue;
+    matching::QueryMatches qm;
+    qm.query = static_cast<uint32_t>(qi);
+    size_t ref_end = posing.twoTraversals() ? n_ref : (f > posing.min_gap ? f - posing.min_gap : 0);
+    qm.ref_end = static_cast<uint32_t>(ref_end);
+    const auto entries_end = static_cast<uint32_t>(
+        std::lower_bound(entry_frame.begin(), entry_frame.end(), ref_end) - entry_frame.begin());
+    if (entries_end > 0) {
+      std::vector<matching::Match> all = store.compareAll(store.prepare(*run.values[f]), entries_end);
+      for (auto& m : all) m.id = entry_frame[m.id];
+      if (keep_matrix) {
+        for (const auto& m : all) out.distances(static_cast<int>(qi), static_cast<int>(m.id)) = static_cast<float>(m.error);
+      }
+      qm.best = matching::selectBest(std::move(all), options.top_k);
+      ++timed;
+    }
+    out.matches.push_back(std::move(qm));
+  }
+  out.timings.retrieval_ms_per_query = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
+  out.retrieval = evaluateRetrieval(out.matches, *posing.gt, run.descriptor->matchThreshold());
+}
+
+// Learning: RatSLAM local view cells over the whole sequence, refs first.
+void runLearning(ActiveRun& run, DescriptorResult& out, const BenchmarkOptions& options,
+                 const datasets::GroundTruth& gt, size_t min_gap, const ProgressFn& progress) {
+  const auto& first = *std::find_if(run.values.begin(), run.values.end(),
+                                    [](const auto& v) { return v.has_value(); });
+  matching::TemplateStore store(first->rows, first->cols, run.descriptor->comparison(),
+                                options.store_path);
+  const double threshold = run.descriptor->matchThreshold();
+  auto t0 = Clock::now();
+  size_t timed = 0;
+  for (size_t f = 0; f < run.values.size(); ++f) {
+    if (progress && f % 64 == 0) progress(out.spec.label + ": learning", f, run.values.size());
+    if (!run.values[f]) continue;
+    const matching::PreparedQuery q = store.prepare(*run.values[f]);
+    std::optional<matching::Match> m = store.bestGated(q, threshold);
+    matching::LearningEvent e;
+    e.frame = static_cast<uint32_t>(f);
+    e.error = m ? m->error : std::numeric_limits<double>::infinity();
+    if (m && m->error <= threshold) {
+      e.template_id = m->id;
+    } else {
+      e.template_id = store.add(*run.values[f]);
+      e.is_new = true;
+    }
+    out.events.push_back(e);
+    ++timed;
+  }
+  out.timings.learning_ms_per_frame = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
+  out.learning = evaluateLearning(out.events, gt, min_gap);
+}
+
+}  // namespace
+
+BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Posing& posing,
+                             const BenchmarkOptions& options, const ProgressFn& progress) {
+  if (!posing.ref || !posing.gt) throwConfig("benchmark: no sequence or ground truth given");
+  BenchmarkResult result;
+  result.num_refs = posing.ref->size();
+  result.num_queries = posing.twoTraversals() ? posing.query->size() : posing.ref->size();
+  const size_t n_ref = posing.ref->size();
+  const size_t n_all = n_ref + (posing.twoTraversals() ? posing.query->size() : 0);
+  auto frameAt = [&](size_t f) { return f < n_ref ? posing.ref->frame(f) : posing.query->frame(f - n_ref); };
+  auto nameAt = [&](size_t f) {
+    return f < n_ref ? posing.ref->frameName(f) : posing.query->frameName(f - n_ref);
+  };
+
+  std::vector<ActiveRun> runs(specs.size());
+  result.runs.resize(specs.size());
+  for (size_t i = 0; i < specs.size(); ++i) {
+    result.runs[i].spec = specs[i];
+    runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options);
+    result.runs[i].resolved_options = runs[i].descriptor->options();
+    runs[i].values.resize(n_all);
+  }
+
+  // Decode each frame once and describe it with every descriptor.
+  cv::Size size;
+  double decode_ms = 0.0;
+  for (size_t f = 0; f < n_all; ++f) {
+    if (progress && f % 64 == 0) progress("describing frames", f, n_all);
+    cv::Mat image;
+    auto t0 = Clock::now();
+    try {
+      image = frameAt(f);
+    } catch (const Error& e) {
+      if (!options.skip_bad_frames || e.kind() != ErrorKind::kInput) throw;
+      result.bad_frames.push_back({f, e.what()});
+      continue;
+    }
+    decode_ms += msSince(t0);
+    if (size.empty()) {
+      size = image.size();
+      for (size_t i = 0; i < runs.size(); ++i) {
+        try {
+          runs[i].descriptor->checkImageSize(size);
+        } catch (const Error& e) {
+          result.runs[i].skipped = e.what();
+        }
+      }
+    } else if (image.size() != size) {
+      throwInput(nameAt(f) + ": image is " + std::to_string(image.cols) + "x" +
+                 std::to_string(image.rows) + ", the first frame is " + std::to_string(size.width) +
+                 "x" + std::to_string(size.height));
+    }
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (!result.runs[i].skipped.empty()) continue;
+      auto t1 = Clock::now();
+      runs[i].values[f] = runs[i].descriptor->compute(image);
+      runs[i].describe_ms += msSince(t1);
+      ++runs[i].described;
+    }
+  }
+  if (size.empty()) throwInput(posing.ref->source() + ": no frame could be decoded");
+  result.decode_ms_per_frame = decode_ms / static_cast<double>(n_all - result.bad_frames.size());
+
+  const datasets::GroundTruth learning_gt =
+      posing.twoTraversals() ? posing.gt->asOneSequence() : *posing.gt;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    DescriptorResult& out = result.runs[i];
+    if (!out.skipped.empty()) continue;
+    out.timings.describe_ms_per_frame = runs[i].describe_ms / static_cast<double>(runs[i].described);
+    runRetrieval(runs[i], out, posing, options, progress);
+    runLearning(runs[i], out, options, learning_gt, posing.min_gap, progress);
+    runs[i].values.clear();  // free the descriptors before the next run
+  }
+  if (progress) progress("done", 1, 1);
+  return result;
+}
+
+}  // namespace ratvision::eval

@@ -1,0 +1,90 @@
+#pragma once
+
+// One benchmark run: every frame through every descriptor, the template
+// store driven in retrieval and in learning mode, metrics against ground
+// truth. Pure computation: writing files is eval/run_folder.h.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "common/options.h"
+#include "datasets/ground_truth.h"
+#include "datasets/sequence.h"
+#include "eval/metrics.h"
+#include "matching/match.h"
+#include "matching/template_store.h"
+
+namespace ratvision::eval {
+
+/// A descriptor configuration to run: a preset, a config file or defaults.
+struct DescriptorSpec {
+  std::string label;       // name in tables and plots (the preset name, or the descriptor's)
+  std::string preset;      // preset name, empty if none
+  std::string source;      // paper or dataset the values come from
+  std::string descriptor;  // descriptor name for Descriptor::create
+  Json options = Json::object();
+};
+
+/// How the benchmark is posed.
+struct Posing {
+  /// Two traversals (queries matched against all references) when `query`
+  /// is set; otherwise one sequence `ref` matched against its own past.
+  datasets::Sequence* ref = nullptr;
+  datasets::Sequence* query = nullptr;
+  /// Two traversals: (query, ref) pairs; one sequence: (later, earlier).
+  const datasets::GroundTruth* gt = nullptr;
+  size_t min_gap = 50;  // frames; a frame is compared with frames before t - min_gap
+  bool twoTraversals() const { return query != nullptr; }
+};
+
+struct BenchmarkOptions {
+  size_t top_k = 10;  // matches kept per query
+  matching::StorePath store_path = matching::StorePath::kFast;
+  bool skip_bad_frames = false;       // skip undecodable frames instead of failing
+  size_t max_matrix_frames = 4000;    // keep the distance matrix up to this many queries x refs
+};
+
+struct Timings {
+  double describe_ms_per_frame = 0.0;
+  double retrieval_ms_per_query = 0.0;
+  double learning_ms_per_frame = 0.0;
+};
+
+/// Everything one descriptor produced.
+struct DescriptorResult {
+  DescriptorSpec spec;
+  Json resolved_options;
+  std::string skipped;  // non-empty: why this descriptor could not run on the input
+  std::vector<matching::QueryMatches> matches;  // retrieval
+  RetrievalMetrics retrieval;
+  std::vector<matching::LearningEvent> events;  // learning
+  LearningMetrics learning;
+  cv::Mat1f distances;  // queries x refs, NaN where not eligible; empty if too large
+  Timings timings;
+};
+
+struct BadFrame {
+  size_t frame = 0;  // index in the learning-mode sequence (refs first)
+  std::string message;
+};
+
+struct BenchmarkResult {
+  std::vector<DescriptorResult> runs;
+  std::vector<BadFrame> bad_frames;
+  size_t num_refs = 0, num_queries = 0;
+  double decode_ms_per_frame = 0.0;
+};
+
+/// Reports progress: stage name, items done, items in all.
+using ProgressFn = std::function<void(const std::string& stage, size_t done, size_t total)>;
+
+/// Runs every descriptor over the posed data. A descriptor whose options do
+/// not fit the images is reported as skipped, not an error.
+BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Posing& posing,
+                             const BenchmarkOptions& options, const ProgressFn& progress = {});
+
+}  // namespace ratvision::eval

@@ -1,0 +1,175 @@
+#include "eval/run_folder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <unistd.h>
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "eval/plots.h"
+#include "eval/result_files.h"
+
+namespace ratvision::eval {
+namespace fs = std::filesystem;
+namespace {
+
+// Folder name of a run: its label with anything but [A-Za-z0-9_.-] as '_'.
+std::string folderName(const std::string& label, std::set<std::string>& used) {
+  std::string s;
+  for (char c : label) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
+  if (s.empty()) s = "run";
+  std::string name = s;
+  for (int i = 2; used.count(name); ++i) name = s + "_" + std::to_string(i);
+  used.insert(name);
+  return name;
+}
+
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json retrievalJson(const RetrievalMetrics& m) {
+  return {{"auc", number(m.auc)},
+          {"r_at_100p", number(m.r_at_100p)},
+          {"recall_at_1", number(m.recall_at_1)},
+          {"recall_at_5", number(m.recall_at_5)},
+          {"recall_at_10", number(m.recall_at_10)},
+          {"max_f1", number(m.max_f1)},
+          {"threshold", number(m.threshold)},
+          {"precision_at_threshold", number(m.precision_at_threshold)},
+          {"recall_at_threshold", number(m.recall_at_threshold)},
+          {"queries", m.queries},
+          {"queries_with_gt", m.queries_with_gt}};
+}
+
+Json learningJson(const LearningMetrics& m) {
+  return {{"expected", m.expected}, {"tp", m.tp},
+          {"fp", m.fp},             {"fn", m.fn},
+          {"precision", number(m.precision)}, {"recall", number(m.recall)},
+          {"templates", m.templates}};
+}
+
+std::vector<std::string> folderNames(const BenchmarkResult& result) {
+  std::set<std::string> used;
+  std::vector<std::string> names;
+  for (const auto& r : result.runs) names.push_back(folderName(r.spec.label, used));
+  return names;
+}
+
+double msPerFrame(const DescriptorResult& r) {
+  return r.timings.describe_ms_per_frame + r.timings.learning_ms_per_frame;
+}
+
+}  // namespace
+
+std::string formatTable(const BenchmarkResult& result) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-28s %6s %7s %6s %6s %6s %6s %6s %9s %9s\n", "descriptor", "AUC",
+                "R@100P", "R@1", "R@5", "TP", "FP", "FN", "templates", "ms/frame");
+  out += line;
+  for (const auto& r : result.runs) {
+    if (!r.skipped.empty()) {
+      std::snprintf(line, sizeof line, "%-28s skipped: %s\n", r.spec.label.c_str(), r.skipped.c_str());
+    } else {
+      std::snprintf(line, sizeof line, "%-28s %6.3f %7.3f %6.3f %6.3f %6zu %6zu %6zu %9zu %9.3f\n",
+                    r.spec.label.c_str(), r.retrieval.auc, r.retrieval.r_at_100p,
+                    r.retrieval.recall_at_1, r.retrieval.recall_at_5, r.learning.tp, r.learning.fp,
+                    r.learning.fn, r.learning.templates, msPerFrame(r));
+    }
+    out += line;
+  }
+  return out;
+}
+
+Json resultsJson(const BenchmarkResult& result, const Json& context) {
+  Json j = context;
+  Json runs = Json::array();
+  const auto names = folderNames(result);
+  for (size_t i = 0; i < result.runs.size(); ++i) {
+    const auto& r = result.runs[i];
+    Json run = {{"label", r.spec.label},
+                {"descriptor", r.spec.descriptor},
+                {"preset", r.spec.preset.empty() ? Json(nullptr) : Json(r.spec.preset)},
+                {"source", r.spec.source},
+                {"options", r.resolved_options}};
+    if (!r.skipped.empty()) {
+      run["skipped"] = r.skipped;
+      run["folder"] = nullptr;
+    } else {
+      run["folder"] = names[i];
+      run["retrieval"] = retrievalJson(r.retrieval);
+      run["learning"] = learningJson(r.learning);
+      run["timings"] = {{"describe_ms_per_frame", r.timings.describe_ms_per_frame},
+                        {"retrieval_ms_per_query", r.timings.retrieval_ms_per_query},
+                        {"learning_ms_per_frame", r.timings.learning_ms_per_frame},
+                        {"ms_per_frame", msPerFrame(r)}};
+    }
+    runs.push_back(run);
+  }
+  j["runs"] = runs;
+  Json bad = Json::array();
+  for (const auto& b : result.bad_frames) bad.push_back({{"frame", b.frame}, {"error", b.message}});
+  j["bad_frames"] = bad;
+  j["num_refs"] = result.num_refs;
+  j["num_queries"] = result.num_queries;
+  j["decode_ms_per_frame"] = result.decode_ms_per_frame;
+  return j;
+}
+
+void checkOutputFolder(const fs::path& out, bool force) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) throwOutput(out.string() + ": exists and is not a folder");
+  if (!fs::is_empty(out, ec) && !force) {
+    throwOutput(out.string() + ": output folder exists and is not empty (use --force to replace it)");
+  }
+}
+
+void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs::path& out,
+                    bool force) {
+  checkOutputFolder(out, force);
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throwOutput(parent.string() + ": cannot create folder: " + ec.message());
+  const fs::path tmp = parent / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directory(tmp, ec)) throwOutput(tmp.string() + ": cannot create folder: " + ec.message());
+  try {
+    const auto names = folderNames(result);
+    std::vector<Curve> curves;
+    bool top_done = false;
+    for (size_t i = 0; i < result.runs.size(); ++i) {
+      const auto& r = result.runs[i];
+      if (!r.skipped.empty()) continue;
+      const fs::path dir = tmp / names[i];
+      fs::create_directory(dir);
+      writeMatchesCsv(r.matches, dir / "matches.csv");
+      writePrCsv(r.retrieval.curve, dir / "pr.csv");
+      writeTemplatesCsv(r.events, dir / "templates.csv");
+      const cv::Mat3b templates = renderTemplates(r.events);
+      writePng(templates, dir / "templates.png");
+      cv::Mat3b distance;
+      if (!r.distances.empty()) {
+        distance = renderDistanceMatrix(r.distances);
+        writePng(distance, dir / "distance.png");
+      }
+      if (!top_done) {
+        writePng(templates, tmp / "templates.png");
+        if (!distance.empty()) writePng(distance, tmp / "distance.png");
+        top_done = true;
+      }
+      curves.push_back({r.spec.label, r.retrieval.curve, r.retrieval.auc});
+    }
+    writePng(renderPrCurves(curves), tmp / "pr.png");
+    writeFileAtomic(tmp / "results.json", resultsJson(result, context).dump(2) + "\n");
+    if (fs::exists(out)) fs::remove_all(out);
+    fs::rename(tmp, out, ec);
+    if (ec) throwOutput(out.string() + ": cannot move the run folder into place: " + ec.message());
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace ratvision::eval
