@@ -139,7 +139,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
   if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
   if (specs.empty()) {
-    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object()});
+    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true});
     if (synthetic) {
       const cv::Size size = ref->frame(0).size();
       for (const auto& p : descriptors::builtinPresets()) {

@@ -6,7 +6,8 @@
 namespace ratvision::apps {
 using Clock = std::chrono::steady_clock;
 
-Progress::Progress(bool quiet) : quiet_(quiet), tty_(::isatty(2) != 0) {}
+Progress::Progress(bool quiet)
+    : quiet_(quiet), tty_(::isatty(2) != 0), last_print_(Clock::now()) {}
 
 void Progress::update(const std::string& stage, size_t done, size_t total) {
   if (quiet_) return;
@@ -16,10 +17,11 @@ void Progress::update(const std::string& stage, size_t done, size_t total) {
     line_open_ = false;
     stage_ = stage;
     stage_start_ = now;
-    last_print_ = now - std::chrono::hours(1);
+    if (tty_) last_print_ = now - std::chrono::hours(1);
   }
+  // A terminal redraws its bar often; a log gets a line every few seconds.
   const double since = std::chrono::duration<double>(now - last_print_).count();
-  if (since < (tty_ ? 0.1 : 2.0) && done < total) return;
+  if (since < (tty_ ? 0.1 : 2.0)) return;
   last_print_ = now;
   const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "descriptors/descriptor.h"
+#include "matching/local_view.h"
 
 namespace ratvision::eval {
 namespace {
@@ -89,17 +90,8 @@ void runLearning(ActiveRun& run, DescriptorResult& out, const BenchmarkOptions& 
   for (size_t f = 0; f < run.values.size(); ++f) {
     if (progress && f % 64 == 0) progress(out.spec.label + ": learning", f, run.values.size());
     if (!run.values[f]) continue;
-    const matching::PreparedQuery q = store.prepare(*run.values[f]);
-    std::optional<matching::Match> m = store.bestGated(q, threshold);
-    matching::LearningEvent e;
-    e.frame = static_cast<uint32_t>(f);
-    e.error = m ? m->error : std::numeric_limits<double>::infinity();
-    if (m && m->error <= threshold) {
-      e.template_id = m->id;
-    } else {
-      e.template_id = store.add(*run.values[f]);
-      e.is_new = true;
-    }
+    const matching::LearningEvent e =
+        matching::observe(store, *run.values[f], threshold, static_cast<uint32_t>(f));
     out.events.push_back(e);
     ++timed;
   }
@@ -152,6 +144,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
         try {
           runs[i].descriptor->checkImageSize(size);
         } catch (const Error& e) {
+          if (!specs[i].optional) throw;
           result.runs[i].skipped = e.what();
         }
       }

@@ -27,6 +27,10 @@ struct DescriptorSpec {
   std::string source;      // paper or dataset the values come from
   std::string descriptor;  // descriptor name for Descriptor::create
   Json options = Json::object();
+  /// Defaults run on whatever data is given: when they do not fit the
+  /// images they are reported as skipped; an explicit preset or config that
+  /// does not fit is an error.
+  bool optional = false;
 };
 
 /// How the benchmark is posed.
@@ -82,8 +86,7 @@ struct BenchmarkResult {
 /// Reports progress: stage name, items done, items in all.
 using ProgressFn = std::function<void(const std::string& stage, size_t done, size_t total)>;
 
-/// Runs every descriptor over the posed data. A descriptor whose options do
-/// not fit the images is reported as skipped, not an error.
+/// Runs every descriptor over the posed data.
 BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Posing& posing,
                              const BenchmarkOptions& options, const ProgressFn& progress = {});
 

@@ -1,0 +1,344 @@
+#include "eval/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
+#include "common/file_io.h"
+
+namespace ratvision::eval {
+namespace {
+
+const cv::Scalar kWhite(255, 255, 255);
+const cv::Scalar kBlack(0, 0, 0);
+const cv::Scalar kGridGrey(225, 225, 225);
+const cv::Vec3b kNanGrey(128, 128, 128);
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kFontScale = 0.5;
+constexpr int kMinMatrixSide = 400;  // small distance matrices are enlarged to about this
+constexpr int kMatrixLeft = 70;
+constexpr int kMatrixTop = 15;
+constexpr int kMatrixRight = 130;  // room for the colour bar
+constexpr int kMatrixBottom = 50;
+
+// Tab10 in BGR: distinct colours for the first ten curves.
+const cv::Scalar kPalette[] = {
+    {180, 119, 31}, {14, 127, 255}, {44, 160, 44},   {40, 39, 214},  {189, 103, 148},
+    {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23}};
+
+cv::Scalar curveColour(size_t i) {
+  constexpr size_t kN = sizeof(kPalette) / sizeof(kPalette[0]);
+  if (i < kN) return kPalette[i];
+  // Beyond the palette: golden-angle hues, darker so they read on white.
+  cv::Mat3b hsv(1, 1, cv::Vec3b(static_cast<uchar>((i * 137) % 180), 220, 180));
+  cv::Mat3b bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  return cv::Scalar(bgr(0, 0)[0], bgr(0, 0)[1], bgr(0, 0)[2]);
+}
+
+std::string formatTick(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+// 1, 2 or 5 times a power of ten giving about `target` intervals over span.
+double niceStep(double span, int target) {
+  if (span <= 0) return 1.0;
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * mag >= raw) return m * mag;
+  }
+  return 10.0 * mag;
+}
+
+void putTextCentered(cv::Mat3b& img, const std::string& text, cv::Point centre) {
+  int baseline = 0;
+  const cv::Size s = cv::getTextSize(text, kFont, kFontScale, 1, &baseline);
+  cv::putText(img, text, {centre.x - s.width / 2, centre.y + s.height / 2}, kFont, kFontScale,
+              kBlack, 1, cv::LINE_AA);
+}
+
+// Text rotated to read bottom to top, centred on `centre`.
+void putTextVertical(cv::Mat3b& img, const std::string& text, cv::Point centre) {
+  int baseline = 0;
+  const cv::Size s = cv::getTextSize(text, kFont, kFontScale, 1, &baseline);
+  cv::Mat3b strip(s.height + baseline + 4, s.width + 4, cv::Vec3b(255, 255, 255));
+  cv::putText(strip, text, {2, s.height + 2}, kFont, kFontScale, kBlack, 1, cv::LINE_AA);
+  cv::Mat3b rotated;
+  cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  cv::Rect roi(centre.x - rotated.cols / 2, centre.y - rotated.rows / 2, rotated.cols,
+               rotated.rows);
+  roi &= cv::Rect(0, 0, img.cols, img.rows);
+  rotated(cv::Rect(0, 0, roi.width, roi.height)).copyTo(img(roi));
+}
+
+// A data-to-pixel mapping with a framed plot area, grid, ticks and titles.
+class Axes {
+ public:
+  Axes(cv::Mat3b& img, double x0, double x1, double y0, double y1)
+      : img_(img), x0_(x0), x1_(x1 > x0 ? x1 : x0 + 1), y0_(y0), y1_(y1 > y0 ? y1 : y0 + 1) {
+    area_ = cv::Rect(70, 20, img.cols - 70 - 20, img.rows - 20 - 55);
+  }
+
+  cv::Point toPixel(double x, double y) const {
+    const double fx = (x - x0_) / (x1_ - x0_);
+    const double fy = (y - y0_) / (y1_ - y0_);
+    return {area_.x + static_cast<int>(std::lround(fx * (area_.width - 1))),
+            area_.y + area_.height - 1 - static_cast<int>(std::lround(fy * (area_.height - 1)))};
+  }
+
+  void draw(double x_step, double y_step, const std::string& x_title,
+            const std::string& y_title) {
+    for (double x = std::ceil(x0_ / x_step) * x_step; x <= x1_ + 1e-9 * x_step; x += x_step) {
+      const cv::Point p = toPixel(x, y0_);
+      cv::line(img_, {p.x, area_.y}, p, kGridGrey, 1);
+      cv::line(img_, p, {p.x, p.y + 5}, kBlack, 1);
+      putTextCentered(img_, formatTick(std::abs(x) < 1e-12 ? 0.0 : x), {p.x, p.y + 15});
+    }
+    for (double y = std::ceil(y0_ / y_step) * y_step; y <= y1_ + 1e-9 * y_step; y += y_step) {
+      const cv::Point p = toPixel(x0_, y);
+      cv::line(img_, p, {area_.x + area_.width - 1, p.y}, kGridGrey, 1);
+      cv::line(img_, {p.x - 5, p.y}, p, kBlack, 1);
+      const std::string t = formatTick(std::abs(y) < 1e-12 ? 0.0 : y);
+      int baseline = 0;
+      const cv::Size s = cv::getTextSize(t, kFont, kFontScale, 1, &baseline);
+      cv::putText(img_, t, {p.x - 8 - s.width, p.y + s.height / 2}, kFont, kFontScale, kBlack, 1,
+                  cv::LINE_AA);
+    }
+    cv::rectangle(img_, area_, kBlack, 1);
+    putTextCentered(img_, x_title, {area_.x + area_.width / 2, img_.rows - 15});
+    putTextVertical(img_, y_title, {15, area_.y + area_.height / 2});
+  }
+
+  const cv::Rect& area() const { return area_; }
+
+ private:
+  cv::Mat3b& img_;
+  double x0_, x1_, y0_, y1_;
+  cv::Rect area_;
+};
+
+// A boxed legend of coloured entries at the given corner of the plot area.
+void drawLegend(cv::Mat3b& img, const cv::Rect& area,
+                const std::vector<std::pair<std::string, cv::Scalar>>& entries, bool bottom_left,
+                bool markers) {
+  if (entries.empty()) return;
+  int text_w = 0;
+  int baseline = 0;
+  for (const auto& [text, colour] : entries) {
+    text_w = std::max(text_w, cv::getTextSize(text, kFont, kFontScale, 1, &baseline).width);
+  }
+  const int line_h = 20;
+  const cv::Size box(text_w + 45, static_cast<int>(entries.size()) * line_h + 10);
+  const cv::Point origin = bottom_left
+                               ? cv::Point(area.x + 10, area.y + area.height - 10 - box.height)
+                               : cv::Point(area.x + 10, area.y + 10);
+  const cv::Rect r(origin, box);
+  cv::rectangle(img, r, kWhite, cv::FILLED);
+  cv::rectangle(img, r, kBlack, 1);
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const int y = origin.y + 5 + static_cast<int>(i) * line_h + line_h / 2;
+    if (markers) {
+      cv::circle(img, {origin.x + 18, y}, 4, entries[i].second, cv::FILLED, cv::LINE_AA);
+    } else {
+      cv::line(img, {origin.x + 6, y}, {origin.x + 30, y}, entries[i].second, 2, cv::LINE_AA);
+    }
+    cv::putText(img, entries[i].first, {origin.x + 38, y + 5}, kFont, kFontScale, kBlack, 1,
+                cv::LINE_AA);
+  }
+}
+
+void checkSize(const PlotSize& size, const char* what) {
+  if (size.width < 200 || size.height < 150) {
+    throwConfig(std::string(what) + ": plot size " + std::to_string(size.width) + "x" +
+                std::to_string(size.height) + " is below the minimum 200x150");
+  }
+}
+
+}  // namespace
+
+cv::Mat3b renderPrCurves(const std::vector<Curve>& curves, const PlotSize& size) {
+  checkSize(size, "pr plot");
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  Axes axes(img, 0.0, 1.0, 0.0, 1.0);
+  axes.draw(0.1, 0.1, "recall", "precision");
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  for (size_t c = 0; c < curves.size(); ++c) {
+    const Curve& curve = curves[c];
+    const cv::Scalar colour = curveColour(c);
+    if (!curve.points.empty()) {
+      std::vector<cv::Point> poly{axes.toPixel(0.0, curve.points.front().precision)};
+      for (const PrPoint& p : curve.points) poly.push_back(axes.toPixel(p.recall, p.precision));
+      cv::polylines(img, poly, false, colour, 2, cv::LINE_AA);
+    }
+    char auc[32];
+    std::snprintf(auc, sizeof(auc), " (AUC %.3f)", curve.auc);
+    legend.emplace_back(curve.label + auc, colour);
+  }
+  drawLegend(img, axes.area(), legend, true, false);
+  return img;
+}
+
+cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,
+                          const PlotSize& size) {
+  checkSize(size, "templates plot");
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  uint32_t max_frame = 0;
+  uint32_t max_id = 0;
+  for (const auto& e : events) {
+    max_frame = std::max(max_frame, e.frame);
+    max_id = std::max(max_id, e.template_id);
+  }
+  Axes axes(img, 0.0, max_frame, 0.0, max_id);
+  axes.draw(niceStep(max_frame, 8), niceStep(max_id, 6), "frame", "template");
+  const cv::Scalar kNewColour = kPalette[1];      // orange
+  const cv::Scalar kMatchedColour = kPalette[0];  // blue
+  const int radius = events.size() > 2000 ? 1 : 2;
+  // Matches on top: they are the loop closures a reader looks for.
+  for (bool pass_new : {true, false}) {
+    for (const auto& e : events) {
+      if (e.is_new != pass_new) continue;
+      cv::circle(img, axes.toPixel(e.frame, e.template_id), radius,
+                 pass_new ? kNewColour : kMatchedColour, cv::FILLED);
+    }
+  }
+  drawLegend(img, axes.area(), {{"new template", kNewColour}, {"matched", kMatchedColour}}, false,
+             true);
+  return img;
+}
+
+cv::Mat1f blockMin(const cv::Mat1f& m, int block) {
+  if (block < 1) throwConfig("blockMin: block " + std::to_string(block) + " < 1");
+  const int rows = (m.rows + block - 1) / block;
+  const int cols = (m.cols + block - 1) / block;
+  cv::Mat1f out(rows, cols, std::numeric_limits<float>::quiet_NaN());
+  for (int r = 0; r < m.rows; ++r) {
+    const float* row = m[r];
+    float* dst = out[r / block];
+    for (int c = 0; c < m.cols; ++c) {
+      float& d = dst[c / block];
+      if (!std::isnan(row[c]) && (std::isnan(d) || row[c] < d)) d = row[c];
+    }
+  }
+  return out;
+}
+
+cv::Rect distanceMatrixRect(int rows, int cols, int max_side) {
+  if (max_side < 1) throwConfig("distance plot: max_side " + std::to_string(max_side) + " < 1");
+  if (rows < 1 || cols < 1) throwInput("distance plot: empty distance matrix");
+  const int side = std::max(rows, cols);
+  int w = cols;
+  int h = rows;
+  if (side > max_side) {
+    const int block = (side + max_side - 1) / max_side;
+    w = (cols + block - 1) / block;
+    h = (rows + block - 1) / block;
+  } else {
+    const int scale = std::max(1, kMinMatrixSide / side);
+    w *= scale;
+    h *= scale;
+  }
+  return {kMatrixLeft, kMatrixTop, w, h};
+}
+
+cv::Mat3b renderDistanceMatrix(const cv::Mat1f& distances, int max_side) {
+  const cv::Rect rect = distanceMatrixRect(distances.rows, distances.cols, max_side);
+  const int side = std::max(distances.rows, distances.cols);
+  const cv::Mat1f small =
+      side > max_side ? blockMin(distances, (side + max_side - 1) / max_side) : distances;
+
+  float lo = std::numeric_limits<float>::infinity();
+  float hi = -std::numeric_limits<float>::infinity();
+  for (float v : small) {
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  const bool any_finite = lo <= hi;
+  cv::Mat1b levels(small.size(), 0);
+  for (int r = 0; r < small.rows; ++r) {
+    for (int c = 0; c < small.cols; ++c) {
+      const float v = small(r, c);
+      if (std::isnan(v) || !any_finite) continue;
+      const double f = (hi > lo && std::isfinite(v)) ? (v - lo) / (hi - lo) : (v > lo ? 1.0 : 0.0);
+      levels(r, c) = cv::saturate_cast<uchar>(f * 255.0);
+    }
+  }
+  cv::Mat3b colours;
+  cv::applyColorMap(levels, colours, cv::COLORMAP_VIRIDIS);
+  for (int r = 0; r < small.rows; ++r) {
+    for (int c = 0; c < small.cols; ++c) {
+      if (std::isnan(small(r, c))) colours(r, c) = kNanGrey;
+    }
+  }
+
+  cv::Mat3b img(rect.y + rect.height + kMatrixBottom, rect.x + rect.width + kMatrixRight,
+                cv::Vec3b(255, 255, 255));
+  cv::resize(colours, img(rect), rect.size(), 0, 0, cv::INTER_NEAREST);
+  cv::rectangle(img, {rect.x - 1, rect.y - 1, rect.width + 2, rect.height + 2}, kBlack, 1);
+
+  // Ticks in original indices: refs along the bottom, queries down the left.
+  const int bottom = rect.y + rect.height;
+  const double x_step = niceStep(distances.cols, 5);
+  for (double x = 0; x <= distances.cols; x += x_step) {
+    const int px = rect.x + static_cast<int>(x / distances.cols * rect.width);
+    cv::line(img, {px, bottom}, {px, bottom + 5}, kBlack, 1);
+    putTextCentered(img, formatTick(x), {px, bottom + 15});
+  }
+  const double y_step = niceStep(distances.rows, 5);
+  for (double y = 0; y <= distances.rows; y += y_step) {
+    const int py = rect.y + static_cast<int>(y / distances.rows * rect.height);
+    cv::line(img, {rect.x - 6, py}, {rect.x - 1, py}, kBlack, 1);
+    const std::string t = formatTick(y);
+    int baseline = 0;
+    const cv::Size s = cv::getTextSize(t, kFont, kFontScale, 1, &baseline);
+    cv::putText(img, t, {rect.x - 9 - s.width, py + s.height / 2}, kFont, kFontScale, kBlack, 1,
+                cv::LINE_AA);
+  }
+  putTextCentered(img, "ref", {rect.x + rect.width / 2, img.rows - 12});
+  putTextVertical(img, "query", {12, rect.y + rect.height / 2});
+
+  // Colour bar: bright (far) at the top.
+  const cv::Rect bar(rect.x + rect.width + 15, rect.y, 18, rect.height);
+  cv::Mat1b ramp(bar.height, 1);
+  for (int r = 0; r < bar.height; ++r) {
+    const double f = static_cast<double>(bar.height - 1 - r) / std::max(1, bar.height - 1);
+    ramp(r, 0) = cv::saturate_cast<uchar>(255.0 * f);
+  }
+  cv::Mat3b ramp_bgr;
+  cv::applyColorMap(ramp, ramp_bgr, cv::COLORMAP_VIRIDIS);
+  cv::resize(ramp_bgr, img(bar), bar.size(), 0, 0, cv::INTER_NEAREST);
+  cv::rectangle(img, bar, kBlack, 1);
+  if (any_finite) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.4g", hi);
+    cv::putText(img, text, {bar.x + bar.width + 4, bar.y + 10}, kFont, 0.4, kBlack, 1, cv::LINE_AA);
+    std::snprintf(text, sizeof(text), "%.4g", lo);
+    cv::putText(img, text, {bar.x + bar.width + 4, bar.y + bar.height}, kFont, 0.4, kBlack, 1,
+                cv::LINE_AA);
+  }
+  putTextVertical(img, "distance", {bar.x + bar.width + 30, bar.y + bar.height / 2});
+  return img;
+}
+
+void writePng(const cv::Mat& image, const std::filesystem::path& path) {
+  std::vector<uchar> png;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", image, png);
+  } catch (const cv::Exception& e) {
+    throwOutput(path.string() + ": cannot encode PNG: " + e.what());
+  }
+  if (!ok) throwOutput(path.string() + ": cannot encode PNG");
+  writeFileAtomic(path, std::string(png.begin(), png.end()));
+}
+
+}  // namespace ratvision::eval

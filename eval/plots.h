@@ -1,0 +1,55 @@
+#pragma once
+
+// PNG plots drawn with OpenCV alone: precision/recall curves, view-cell
+// activity (template against frame) and distance matrices.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "eval/metrics.h"
+#include "matching/match.h"
+
+namespace ratvision::eval {
+
+/// One descriptor run's precision/recall curve.
+struct Curve {
+  std::string label;
+  std::vector<PrPoint> points;  // ascending threshold (hence ascending recall)
+  double auc = 0.0;
+};
+
+struct PlotSize {
+  int width = 800;   // pixels, at least 200
+  int height = 600;  // pixels, at least 150
+};
+
+/// All curves in one plot, recall against precision on [0, 1] axes, with a
+/// legend of label and AUC. Each curve starts at (0, its first precision).
+cv::Mat3b renderPrCurves(const std::vector<Curve>& curves, const PlotSize& size = {});
+
+/// Template id against frame, one dot per frame; new templates and matches in
+/// two colours.
+cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,
+                          const PlotSize& size = {});
+
+/// Minimum over each block x block tile (the last tiles may be smaller),
+/// skipping NaN; a tile of NaN only stays NaN.
+cv::Mat1f blockMin(const cv::Mat1f& m, int block);
+
+/// Where renderDistanceMatrix puts the matrix inside its image: larger sides
+/// than max_side are block-min downsampled, small matrices are enlarged by an
+/// integer factor.
+cv::Rect distanceMatrixRect(int rows, int cols, int max_side = 2000);
+
+/// Distances (rows queries, columns refs) colour-mapped from their finite
+/// minimum (dark) to maximum (bright; +inf too), NaN (not eligible) grey,
+/// with a colour bar.
+cv::Mat3b renderDistanceMatrix(const cv::Mat1f& distances, int max_side = 2000);
+
+/// Writes an image as PNG; throws an output error naming the file.
+void writePng(const cv::Mat& image, const std::filesystem::path& path);
+
+}  // namespace ratvision::eval

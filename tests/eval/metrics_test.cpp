@@ -1,0 +1,337 @@
+#include "eval/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+
+namespace ratvision::eval {
+namespace {
+
+using datasets::GroundTruth;
+using matching::LearningEvent;
+using matching::Match;
+using matching::QueryMatches;
+
+QueryMatches qm(uint32_t query, uint32_t ref_end, std::vector<std::pair<uint32_t, double>> best) {
+  QueryMatches out{query, ref_end, {}};
+  for (auto [id, d] : best) out.best.push_back(Match{id, d, 0});
+  return out;
+}
+
+// Two traversals, 8 queries x 10 refs; query q's true ref is q.
+//   q0 best 0 @0.1 (true)            q1 best 5 @0.2 (false), rank 2 is its true ref 1
+//   q2 best 2 @0.2 (true, tie)       q3 best 7 @0.4 (no ground truth: false)
+//   q4 best 9 @0.5 (false), its true ref 4 at rank 6
+//   q5 no candidates (ref_end 0), a true pair that is not reachable
+//   q6 best 6 @0.6 (true)            q7 not passed in at all
+struct HandCase {
+  GroundTruth gt{8, 10};
+  std::vector<QueryMatches> matches;
+  HandCase() {
+    for (uint32_t q : {0u, 1u, 2u, 4u, 5u, 6u, 7u}) gt.add(q, q == 5 ? 3 : q);
+    matches = {qm(0, 10, {{0, 0.1}}),
+               qm(1, 10, {{5, 0.2}, {1, 0.25}}),
+               qm(2, 10, {{2, 0.2}}),
+               qm(3, 10, {{7, 0.4}}),
+               qm(4, 10, {{9, 0.5}, {8, 0.6}, {7, 0.7}, {6, 0.8}, {5, 0.9}, {4, 1.0}}),
+               qm(5, 0, {}),
+               qm(6, 10, {{6, 0.6}})};
+  }
+};
+
+TEST(EvaluateRetrieval, HandComputedCurve) {
+  HandCase c;
+  const RetrievalMetrics m = evaluateRetrieval(c.matches, c.gt, 0.3);
+  EXPECT_EQ(m.queries, 6u);
+  EXPECT_EQ(m.queries_with_gt, 5u);  // q0 q1 q2 q4 q6; q5 unreachable, q7 not passed
+  // Cumulative (TP, FP): 0.1 (1,0); 0.2 (2,1) both tied queries at once; 0.4 (2,2);
+  // 0.5 (2,3); 0.6 (3,3).
+  const std::vector<PrPoint> want = {{0.1, 1.0, 0.2},
+                                     {0.2, 2.0 / 3.0, 0.4},
+                                     {0.4, 0.5, 0.4},
+                                     {0.5, 0.4, 0.4},
+                                     {0.6, 0.5, 0.6}};
+  ASSERT_EQ(m.curve.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_DOUBLE_EQ(m.curve[i].threshold, want[i].threshold) << i;
+    EXPECT_DOUBLE_EQ(m.curve[i].precision, want[i].precision) << i;
+    EXPECT_DOUBLE_EQ(m.curve[i].recall, want[i].recall) << i;
+  }
+  // From (0, 1): 0.2*(1+1)/2 + 0.2*(1+2/3)/2 + 0 + 0 + 0.2*(0.4+0.5)/2.
+  EXPECT_NEAR(m.auc, 0.2 + 1.0 / 6.0 + 0.09, 1e-12);
+  EXPECT_DOUBLE_EQ(m.r_at_100p, 0.2);
+  EXPECT_NEAR(m.max_f1, 6.0 / 11.0, 1e-12);  // at (0.5, 0.6)
+  EXPECT_DOUBLE_EQ(m.recall_at_1, 0.6);
+  EXPECT_DOUBLE_EQ(m.recall_at_5, 0.8);
+  EXPECT_DOUBLE_EQ(m.recall_at_10, 1.0);
+  EXPECT_DOUBLE_EQ(m.threshold, 0.3);
+  EXPECT_DOUBLE_EQ(m.precision_at_threshold, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.recall_at_threshold, 0.4);
+}
+
+TEST(EvaluateRetrieval, NoPredictionAtThresholdGivesZeroPrecision) {
+  HandCase c;
+  const RetrievalMetrics m = evaluateRetrieval(c.matches, c.gt, 0.05);
+  EXPECT_EQ(m.precision_at_threshold, 0.0);
+  EXPECT_EQ(m.recall_at_threshold, 0.0);
+  const RetrievalMetrics all = evaluateRetrieval(c.matches, c.gt, 0.6);  // inclusive
+  EXPECT_DOUBLE_EQ(all.precision_at_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(all.recall_at_threshold, 0.6);
+}
+
+TEST(EvaluateRetrieval, AucStartsAtFirstPrecisionNotAtOne) {
+  // First point (precision 0.5, recall 0.5): area 0.5 * 0.5, not 0.5 * 0.75.
+  GroundTruth gt(2, 2);
+  gt.add(0, 0);
+  gt.add(1, 1);
+  const auto m = evaluateRetrieval({qm(0, 2, {{0, 1.0}}), qm(1, 2, {{0, 1.0}})}, gt, 1.0);
+  ASSERT_EQ(m.curve.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.curve[0].precision, 0.5);
+  EXPECT_DOUBLE_EQ(m.auc, 0.25);
+  EXPECT_EQ(m.r_at_100p, 0.0);  // no point of precision 1
+}
+
+TEST(EvaluateRetrieval, EmptyBestWithReachablePairIsAMiss) {
+  GroundTruth gt(2, 3);
+  gt.add(0, 0);
+  gt.add(1, 1);
+  const auto m = evaluateRetrieval({qm(0, 3, {{0, 0.5}}), qm(1, 3, {})}, gt, 1.0);
+  EXPECT_EQ(m.queries, 1u);
+  EXPECT_EQ(m.queries_with_gt, 2u);
+  EXPECT_DOUBLE_EQ(m.recall_at_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(m.recall_at_1, 0.5);
+}
+
+TEST(EvaluateRetrieval, EmptyInputGivesZeros) {
+  const auto m = evaluateRetrieval({}, GroundTruth(3, 3), 1.0);
+  EXPECT_TRUE(m.curve.empty());
+  EXPECT_EQ(m.auc, 0.0);
+  EXPECT_EQ(m.max_f1, 0.0);
+  EXPECT_EQ(m.recall_at_1, 0.0);
+}
+
+TEST(EvaluateRetrieval, RejectsBadInput) {
+  GroundTruth gt(3, 4);
+  auto kind = [&](const std::vector<QueryMatches>& ms, double tau) {
+    try {
+      evaluateRetrieval(ms, gt, tau);
+    } catch (const Error& e) {
+      return static_cast<int>(e.kind());
+    }
+    return 0;
+  };
+  const int input = static_cast<int>(ErrorKind::kInput);
+  EXPECT_EQ(kind({qm(3, 4, {{0, 1.0}})}, 1.0), input);                 // query beyond gt
+  EXPECT_EQ(kind({qm(0, 4, {{0, 1.0}}), qm(0, 4, {})}, 1.0), input);   // listed twice
+  EXPECT_EQ(kind({qm(0, 2, {{2, 1.0}})}, 1.0), input);                 // ref not eligible
+  EXPECT_EQ(kind({qm(0, 5, {})}, 1.0), input);                         // ref_end beyond gt
+  EXPECT_EQ(kind({qm(0, 4, {{0, 2.0}, {1, 1.0}})}, 1.0), input);       // not ascending
+  EXPECT_EQ(kind({qm(0, 4, {{0, std::nan("")}})}, 1.0), input);        // NaN distance
+  EXPECT_EQ(kind({qm(0, 4, {{0, 1.0}})}, std::nan("")), static_cast<int>(ErrorKind::kConfig));
+}
+
+// The slow way: every threshold, every query.
+TEST(EvaluateRetrieval, MatchesBruteForceOnRandomData) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const uint32_t nq = 150;
+    const uint32_t nr = 120;
+    GroundTruth gt(nq, nr);
+    for (int i = 0; i < 300; ++i) gt.add(rng() % nq, rng() % nr);
+    std::vector<QueryMatches> matches;
+    for (uint32_t q = 0; q < nq; ++q) {
+      if (rng() % 10 == 0) continue;  // some queries not passed in
+      const uint32_t ref_end = rng() % 8 == 0 ? 0 : 1 + rng() % nr;
+      QueryMatches m{q, ref_end, {}};
+      const size_t k = ref_end == 0 ? 0 : std::min<size_t>(ref_end, rng() % 12);
+      std::vector<uint32_t> ids(ref_end);
+      for (uint32_t i = 0; i < ref_end; ++i) ids[i] = i;
+      std::shuffle(ids.begin(), ids.end(), rng);
+      std::vector<double> ds;
+      for (size_t i = 0; i < k; ++i) ds.push_back(static_cast<double>(rng() % 20) / 4.0);  // ties
+      std::sort(ds.begin(), ds.end());
+      for (size_t i = 0; i < k; ++i) m.best.push_back(Match{ids[i], ds[i], 0});
+      matches.push_back(m);
+    }
+    const double tau = 2.0;
+    const RetrievalMetrics got = evaluateRetrieval(matches, gt, tau);
+
+    size_t with_gt = 0;
+    std::set<double> thresholds;
+    for (const auto& m : matches) {
+      bool reach = false;
+      for (uint32_t r = 0; r < m.ref_end; ++r) reach = reach || gt.contains(m.query, r);
+      with_gt += reach;
+      if (!m.best.empty()) thresholds.insert(m.best[0].error);
+    }
+    ASSERT_EQ(got.queries_with_gt, with_gt);
+    auto prAt = [&](double t) {
+      size_t tp = 0, fp = 0;
+      for (const auto& m : matches) {
+        if (m.best.empty() || m.best[0].error > t) continue;
+        (gt.contains(m.query, m.best[0].id) ? tp : fp)++;
+      }
+      return PrPoint{t, tp + fp ? double(tp) / double(tp + fp) : 0.0,
+                     with_gt ? double(tp) / double(with_gt) : 0.0};
+    };
+    ASSERT_EQ(got.curve.size(), thresholds.size());
+    size_t i = 0;
+    double auc = 0, r100 = 0, f1 = 0, prev_r = 0, prev_p = prAt(*thresholds.begin()).precision;
+    for (double t : thresholds) {
+      const PrPoint want = prAt(t);
+      EXPECT_DOUBLE_EQ(got.curve[i].threshold, t);
+      EXPECT_DOUBLE_EQ(got.curve[i].precision, want.precision);
+      EXPECT_DOUBLE_EQ(got.curve[i].recall, want.recall);
+      auc += (want.recall - prev_r) * (want.precision + prev_p) / 2;
+      prev_r = want.recall;
+      prev_p = want.precision;
+      if (want.precision == 1.0) r100 = std::max(r100, want.recall);
+      if (want.precision + want.recall > 0) {
+        f1 = std::max(f1, 2 * want.precision * want.recall / (want.precision + want.recall));
+      }
+      ++i;
+    }
+    EXPECT_NEAR(got.auc, auc, 1e-12);
+    // Every best match predicted: the last point's recall is recall@1.
+    EXPECT_DOUBLE_EQ(got.curve.back().recall, got.recall_at_1);
+    EXPECT_DOUBLE_EQ(got.r_at_100p, r100);
+    EXPECT_NEAR(got.max_f1, f1, 1e-12);
+    EXPECT_DOUBLE_EQ(got.precision_at_threshold, prAt(tau).precision);
+    EXPECT_DOUBLE_EQ(got.recall_at_threshold, prAt(tau).recall);
+    for (size_t k : {1u, 5u, 10u}) {
+      size_t hits = 0;
+      for (const auto& m : matches) {
+        bool hit = false;
+        for (size_t j = 0; j < m.best.size() && j < k; ++j) {
+          hit = hit || gt.contains(m.query, m.best[j].id);
+        }
+        hits += hit;
+      }
+      const double want = with_gt ? double(hits) / double(with_gt) : 0.0;
+      const double have = k == 1 ? got.recall_at_1 : k == 5 ? got.recall_at_5 : got.recall_at_10;
+      EXPECT_DOUBLE_EQ(have, want) << "k " << k;
+      EXPECT_DOUBLE_EQ(recallAtK(matches, gt, k), want);
+    }
+  }
+}
+
+LearningEvent ev(uint32_t frame, uint32_t id, bool is_new) {
+  return LearningEvent{frame, id, is_new, is_new && frame == 0 ? INFINITY : 0.5};
+}
+
+// min_gap 2. Templates (ids 10..14 so they need not be dense):
+//   f0 new A   f1 new B   f2 B (created 1 frame ago: no claim)   f3 new C   f4 new D
+//   f5 A: claim, gt (5,0) is A's creator -> TP
+//   f6 B: claim, gt (6,2) only; 2 is a later frame of B -> TP
+//   f7 C: claim, no gt -> FP
+//   f8 D: claim, gt (8,1) is B's -> FP, and 8 is expected -> FN
+//   f9 D: claim, gt (9,8) is D's but within the gap -> FP, 9 not expected
+//   f10 new E  f11 E (within the gap: no claim), gt (11,5) reachable -> FN
+// gt (1,0) and (2,0): frames t <= min_gap, never expected (no unsigned wrap).
+TEST(EvaluateLearning, HandCountedClaims) {
+  const uint32_t A = 10, B = 11, C = 12, D = 13, E = 14;
+  const std::vector<LearningEvent> events = {ev(0, A, true),  ev(1, B, true),  ev(2, B, false),
+                                             ev(3, C, true),  ev(4, D, true),  ev(5, A, false),
+                                             ev(6, B, false), ev(7, C, false), ev(8, D, false),
+                                             ev(9, D, false), ev(10, E, true), ev(11, E, false)};
+  GroundTruth gt(12, 12);
+  for (auto [q, r] : std::vector<std::pair<uint32_t, uint32_t>>{
+           {1, 0}, {2, 0}, {5, 0}, {6, 2}, {8, 1}, {9, 8}, {11, 5}}) {
+    gt.add(q, r);
+  }
+  const LearningMetrics m = evaluateLearning(events, gt, 2);
+  EXPECT_EQ(m.expected, 4u);  // 5, 6, 8, 11
+  EXPECT_EQ(m.tp, 2u);        // 5, 6
+  EXPECT_EQ(m.fp, 3u);        // 7, 8, 9
+  EXPECT_EQ(m.fn, 2u);        // 8, 11
+  EXPECT_DOUBLE_EQ(m.precision, 0.4);
+  EXPECT_DOUBLE_EQ(m.recall, 0.5);
+  EXPECT_EQ(m.templates, 5u);
+
+  // With no gap, f2 claims B (gt (2,0) is A's: FP) and f11 claims E (FP), f9 is TP
+  // via frame 8, and frames 1, 2, 9 become expected.
+  const LearningMetrics g0 = evaluateLearning(events, gt, 0);
+  EXPECT_EQ(g0.expected, 7u);
+  EXPECT_EQ(g0.tp, 3u);  // 5, 6, 9
+  EXPECT_EQ(g0.fp, 4u);  // 2, 7, 8, 11
+  EXPECT_EQ(g0.fn, 4u);  // 1, 2, 8, 11
+}
+
+TEST(EvaluateLearning, NoClaimsGivesZeroPrecision) {
+  GroundTruth gt(3, 3);
+  gt.add(2, 0);
+  const auto m = evaluateLearning({ev(0, 0, true), ev(1, 1, true), ev(2, 2, true)}, gt, 1);
+  EXPECT_EQ(m.expected, 1u);
+  EXPECT_EQ(m.fn, 1u);
+  EXPECT_EQ(m.precision, 0.0);
+  EXPECT_EQ(m.recall, 0.0);
+  EXPECT_EQ(m.templates, 3u);
+}
+
+TEST(EvaluateLearning, RejectsBadEvents) {
+  GroundTruth gt(4, 4);
+  auto throwsInput = [&](const std::vector<LearningEvent>& events) {
+    try {
+      evaluateLearning(events, gt, 0);
+    } catch (const Error& e) {
+      return e.kind() == ErrorKind::kInput;
+    }
+    return false;
+  };
+  EXPECT_TRUE(throwsInput({ev(0, 0, true), ev(2, 1, true), ev(1, 2, true)}));  // out of order
+  EXPECT_TRUE(throwsInput({ev(0, 0, true), ev(0, 1, true)}));   // frame twice
+  EXPECT_TRUE(throwsInput({ev(0, 0, true), ev(1, 0, true)}));   // id reused
+  EXPECT_TRUE(throwsInput({ev(0, 0, true), ev(1, 5, false)}));  // unknown template
+  EXPECT_TRUE(throwsInput({ev(0, 0, true), ev(1, 0, false), ev(2, 0, false), ev(3, 0, false),
+                           ev(4, 0, false)}));  // more frames than ground truth
+}
+
+TEST(EvaluateLearning, MatchesBruteForceOnRandomData) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const uint32_t n = 300;
+    const size_t gap = rng() % 20;
+    GroundTruth gt(n, n);
+    for (int i = 0; i < 600; ++i) {
+      const uint32_t t = 1 + rng() % (n - 1);
+      gt.add(t, rng() % t);
+    }
+    std::vector<LearningEvent> events;
+    std::vector<uint32_t> assigned, created_at;
+    for (uint32_t t = 0; t < n; ++t) {
+      const bool is_new = t == 0 || rng() % 3 == 0;
+      const uint32_t id =
+          is_new ? static_cast<uint32_t>(created_at.size()) : rng() % created_at.size();
+      if (is_new) created_at.push_back(t);
+      events.push_back(ev(t, id, is_new));
+      assigned.push_back(id);
+    }
+    size_t expected = 0, tp = 0, fp = 0;
+    for (uint32_t t = 0; t < n; ++t) {
+      bool reach = false;
+      for (uint32_t r = 0; r < t; ++r) reach = reach || (t - r > gap && gt.contains(t, r));
+      expected += reach;
+      const uint32_t k = assigned[t];
+      if (events[t].is_new || t - created_at[k] <= gap) continue;
+      bool ok = false;
+      for (uint32_t f = 0; f < t; ++f) {
+        ok = ok || (assigned[f] == k && t - f > gap && gt.contains(t, f));
+      }
+      (ok ? tp : fp)++;
+    }
+    const LearningMetrics m = evaluateLearning(events, gt, gap);
+    EXPECT_EQ(m.expected, expected);
+    EXPECT_EQ(m.tp, tp);
+    EXPECT_EQ(m.fp, fp);
+    EXPECT_EQ(m.fn, expected - tp);
+    EXPECT_EQ(m.templates, created_at.size());
+  }
+}
+
+}  // namespace
+}  // namespace ratvision::eval

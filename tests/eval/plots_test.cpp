@@ -1,0 +1,146 @@
+#include "eval/plots.h"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common/error.h"
+
+namespace ratvision::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using matching::LearningEvent;
+
+const float kNan = std::numeric_limits<float>::quiet_NaN();
+
+// Where the PNGs land so a person can look at them.
+fs::path outDir() {
+  const fs::path dir = fs::path(RATVISION_BINARY_DIR) / "test_out" / "eval_plots";
+  fs::create_directories(dir);
+  return dir;
+}
+
+size_t countColour(const cv::Mat3b& img, cv::Vec3b colour) {
+  size_t n = 0;
+  for (const cv::Vec3b& p : img) n += p == colour;
+  return n;
+}
+
+bool nonConstant(const cv::Mat3b& img) {
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(img.reshape(1), &lo, &hi);
+  return hi > lo;
+}
+
+std::vector<PrPoint> syntheticCurve(double quality) {
+  std::vector<PrPoint> pts;
+  for (int i = 1; i <= 50; ++i) {
+    const double r = i / 50.0;
+    pts.push_back({double(i), std::max(0.0, 1.0 - std::pow(r, quality)), r});
+  }
+  return pts;
+}
+
+TEST(Plots, PrCurvesHaveSizeAndOneColourPerCurve) {
+  std::vector<Curve> curves;
+  for (double q : {0.5, 1.0, 2.0, 4.0}) {
+    curves.push_back({"run q=" + std::to_string(q).substr(0, 3), syntheticCurve(q), 0.0});
+    curves.back().auc = prAuc(curves.back().points);
+  }
+  const cv::Mat3b img = renderPrCurves(curves, {640, 480});
+  EXPECT_EQ(img.cols, 640);
+  EXPECT_EQ(img.rows, 480);
+  EXPECT_TRUE(nonConstant(img));
+  // The first two palette colours (tab10 blue, orange) are drawn.
+  EXPECT_GT(countColour(img, {180, 119, 31}), 100u);
+  EXPECT_GT(countColour(img, {14, 127, 255}), 100u);
+  writePng(img, outDir() / "pr.png");
+  const cv::Mat back = cv::imread((outDir() / "pr.png").string());
+  EXPECT_EQ(back.size(), img.size());
+}
+
+TEST(Plots, TemplatesShowNewAndMatchedFrames) {
+  std::vector<LearningEvent> events;
+  uint32_t next = 0;
+  for (uint32_t t = 0; t < 600; ++t) {
+    const bool revisit = t >= 400 && t < 550;
+    const uint32_t id = revisit ? (t - 400) / 2 : next;
+    events.push_back({t, id, !revisit, t == 0 ? INFINITY : 0.1});
+    if (!revisit) ++next;
+  }
+  const cv::Mat3b img = renderTemplates(events);
+  EXPECT_EQ(img.cols, 800);
+  EXPECT_EQ(img.rows, 600);
+  EXPECT_GT(countColour(img, {14, 127, 255}), 200u);  // new: orange
+  EXPECT_GT(countColour(img, {180, 119, 31}), 200u);  // matched: blue
+  writePng(img, outDir() / "templates.png");
+}
+
+TEST(Plots, BlockMinSkipsNan) {
+  cv::Mat1f m = (cv::Mat1f(3, 5) << 5, 4, kNan, kNan, 9,  //
+                 3, 8, kNan, kNan, 1,                       //
+                 7, kNan, 2, 6, kNan);
+  const cv::Mat1f b = blockMin(m, 2);
+  ASSERT_EQ(b.rows, 2);
+  ASSERT_EQ(b.cols, 3);
+  EXPECT_EQ(b(0, 0), 3);
+  EXPECT_TRUE(std::isnan(b(0, 1)));
+  EXPECT_EQ(b(0, 2), 1);
+  EXPECT_EQ(b(1, 0), 7);
+  EXPECT_EQ(b(1, 1), 2);
+  EXPECT_TRUE(std::isnan(b(1, 2)));
+  EXPECT_THROW(blockMin(m, 0), Error);
+}
+
+TEST(Plots, DistanceMatrixGreyWhereNotEligible) {
+  // One sequence: ref r eligible for query q when r < q - 5.
+  const int n = 120;
+  cv::Mat1f d(n, n, kNan);
+  for (int q = 0; q < n; ++q) {
+    for (int r = 0; r + 5 < q; ++r) d(q, r) = std::abs(std::sin(0.05 * (q - r))) + 0.01f * r;
+  }
+  const cv::Rect rect = distanceMatrixRect(n, n);
+  EXPECT_EQ(rect.width, 360);  // enlarged by 3
+  EXPECT_EQ(rect.height, 360);
+  const cv::Mat3b img = renderDistanceMatrix(d);
+  EXPECT_GE(img.cols, rect.x + rect.width);
+  EXPECT_GE(img.rows, rect.y + rect.height);
+  EXPECT_EQ(img(rect.y + 10, rect.x + rect.width - 10), cv::Vec3b(128, 128, 128));  // upper right
+  EXPECT_NE(img(rect.y + rect.height - 10, rect.x + 10), cv::Vec3b(128, 128, 128));
+  EXPECT_TRUE(nonConstant(img(rect)));
+  writePng(img, outDir() / "distance.png");
+}
+
+TEST(Plots, LargeDistanceMatrixIsBlockMinDownsampled) {
+  const cv::Rect rect = distanceMatrixRect(3000, 2500, 1000);
+  EXPECT_EQ(rect.height, 1000);
+  EXPECT_EQ(rect.width, 834);  // block 3
+  cv::Mat1f d(3000, 2500);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(1.0f, 2.0f);
+  for (float& v : d) v = u(rng);
+  d(1500, 1200) = 0.0f;  // a single minimum survives the block-min
+  const cv::Mat3b img = renderDistanceMatrix(d, 1000);
+  EXPECT_GT(img.rows, rect.y + rect.height);
+  EXPECT_GT(img.cols, rect.x + rect.width);
+  const cv::Vec3b darkest = img(rect.y + 500, rect.x + 400);
+  EXPECT_LT(int(darkest[0]) + darkest[1] + darkest[2], 200);  // viridis' dark end
+  EXPECT_THROW(renderDistanceMatrix(cv::Mat1f(), 1000), Error);
+}
+
+TEST(Plots, WritePngFailureIsAnOutputError) {
+  try {
+    writePng(cv::Mat3b(10, 10), outDir() / "missing" / "x.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kOutput);
+  }
+}
+
+}  // namespace
+}  // namespace ratvision::eval
