@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("synth")) return apps::runSynth(synth);
     if (app.got_subcommand("presets")) return apps::runPresets();
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);  // usage errors exit with 2 (CLI11's codes are remapped below)
+    // --help prints and exits 0; every usage error exits with 2.
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "ratvision: error: %s\n", e.what());
     return static_cast<int>(e.kind());
