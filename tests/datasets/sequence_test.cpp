@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "common/error.h"
 #include "datasets/sequence.h"
@@ -75,6 +76,28 @@ TEST(Concatenate, PlaysFirstThenSecond) {
   ASSERT_EQ(seq->size(), 3u);
   EXPECT_EQ(seq->frame(0).at<uint8_t>(0, 0), 5);
   EXPECT_EQ(seq->frame(2).at<uint8_t>(0, 0), 9);
+}
+
+}  // namespace
+}  // namespace ratvision::datasets
+
+namespace ratvision::datasets {
+namespace {
+
+TEST(Video, ReadsFramesInOrderAndSeeksBack) {
+  fs::path d = freshDir("video");
+  const fs::path file = d / "clip.avi";
+  cv::VideoWriter writer(file.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                         cv::Size(32, 16));
+  ASSERT_TRUE(writer.isOpened());
+  for (int i = 0; i < 5; ++i) writer.write(cv::Mat(16, 32, CV_8UC3, cv::Scalar::all(40 * i + 20)));
+  writer.release();
+  auto seq = openVideo(file);
+  ASSERT_EQ(seq->size(), 5u);
+  EXPECT_NEAR(seq->frame(3).at<cv::Vec3b>(8, 16)[0], 140, 6);  // JPEG is lossy
+  EXPECT_NEAR(seq->frame(1).at<cv::Vec3b>(8, 16)[0], 60, 6);   // backwards: reopens
+  EXPECT_THROW(seq->frame(5), Error);
+  EXPECT_THROW(openVideo(d / "missing.avi"), Error);
 }
 
 }  // namespace

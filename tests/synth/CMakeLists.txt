@@ -1,0 +1,1 @@
+ratvision_add_test(synthetic_world_test SOURCES synthetic_world_test.cpp DEPS ratvision::datasets)
