@@ -59,6 +59,8 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
       ->capture_default_str();
   c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
+  c->add_flag("--all-presets", a.all_presets,
+              "Run the defaults and every preset that fits the images (as the synthetic default does)");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
   c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
   c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")->capture_default_str();
@@ -138,9 +140,10 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   std::vector<eval::DescriptorSpec> specs;
   for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
   if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
+  if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
   if (specs.empty()) {
     for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true});
-    if (synthetic) {
+    if (synthetic || a.all_presets) {
       const cv::Size size = ref->frame(0).size();
       for (const auto& p : descriptors::builtinPresets()) {
         try {

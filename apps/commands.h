@@ -18,6 +18,7 @@ struct BenchArgs {
   size_t top_k = 10;
   std::string store = "fast";
   std::string out;
+  bool all_presets = false;
   bool force = false, skip_bad_frames = false, quiet = false;
 };
 
