@@ -128,6 +128,29 @@ TEST(Cli, SyntheticOnDiskMatchesTheInMemoryWorld) {
   EXPECT_EQ(slurp(a / "kyprou2009_indoor" / "templates.csv"), slurp(b / "kyprou2009_indoor" / "templates.csv"));
 }
 
+TEST(Cli, PositionsGroundTruthEqualsTheWrittenMatchList) {
+  // `synth` wrote ground_truth.csv from poses.csv with radius 0.5 m, heading
+  // 45 degrees and gap 50: --gt-positions must find the same pairs.
+  const fs::path a = fresh("pos_a"), b = fresh("pos_b");
+  const std::string common = "bench --quiet --preset kyprou2009_indoor --images " + smallWorld().string();
+  Result ra = run(common + " --gt " + (smallWorld() / "ground_truth.csv").string() + " --out " + a.string());
+  ASSERT_EQ(ra.status, 0) << ra.err;
+  Result rb = run(common + " --gt-positions " + (smallWorld() / "poses.csv").string() +
+                  " --gt-radius 0.5 --out " + b.string());
+  ASSERT_EQ(rb.status, 0) << rb.err;
+  const Json ja = Json::parse(slurp(a / "results.json")), jb = Json::parse(slurp(b / "results.json"));
+  EXPECT_GT(ja["dataset"]["ground_truth"]["pairs"].get<int>(), 100);
+  EXPECT_EQ(ja["dataset"]["ground_truth"]["pairs"], jb["dataset"]["ground_truth"]["pairs"]);
+  EXPECT_EQ(ja["runs"][0]["learning"], jb["runs"][0]["learning"]);
+  // A larger radius finds more revisits.
+  const fs::path c = fresh("pos_c");
+  Result rc = run(common + " --gt-positions " + (smallWorld() / "poses.csv").string() +
+                  " --gt-radius 1.5 --out " + c.string());
+  ASSERT_EQ(rc.status, 0) << rc.err;
+  EXPECT_GT(Json::parse(slurp(c / "results.json"))["dataset"]["ground_truth"]["pairs"].get<int>(),
+            ja["dataset"]["ground_truth"]["pairs"].get<int>());
+}
+
 TEST(Cli, MissingOrEmptyImageFolder) {
   const fs::path out = fresh("missing_out");
   Result r = run("bench --images /nonexistent/frames --gt /nonexistent/gt.csv --out " + out.string());
