@@ -8,6 +8,11 @@ add_custom_command(
   COMMENT "Embedding config/*.json presets")
 
 ratvision_add_module(descriptors
-  SOURCES descriptor.cpp preprocess.cpp intensity_profile.cpp presets.cpp ${presets_cpp}
+  SOURCES
+    descriptor.cpp preprocess.cpp profile.cpp presets.cpp ${presets_cpp}
+    intensity_profile.cpp
+    ft_profile.cpp
+    gabor_grid.cpp
+    orb.cpp
   PUBLIC_DEPS ratvision::common opencv_core
-  PRIVATE_DEPS opencv_imgproc)
+  PRIVATE_DEPS opencv_imgproc opencv_features2d)

@@ -1,20 +1,68 @@
 #include "descriptors/descriptor.h"
 
+#include <cstdio>
+
 #include "common/error.h"
+#include "descriptors/factories.h"
 #include "descriptors/intensity_profile.h"
 
 namespace ratvision::descriptors {
+namespace {
 
-std::vector<std::string> Descriptor::names() { return {"intensity_profile"}; }
+struct Entry {
+  const char* name;
+  std::unique_ptr<Descriptor> (*create)(const Json&);
+  bool ready;  // listed by names() (a descriptor still being written is not)
+};
+constexpr Entry kDescriptors[] = {
+    {"intensity_profile", createIntensityProfile, true},
+    {"ft_profile", createFtProfile, false},
+    {"gabor_grid", createGaborGrid, false},
+    {"orb", createOrb, false},
+};
+
+}  // namespace
+
+std::unique_ptr<Descriptor> createIntensityProfile(const Json& options) {
+  return std::make_unique<IntensityProfile>(
+      optionsFromJson<IntensityProfileOptions>(options, "intensity_profile"));
+}
+
+std::vector<std::string> Descriptor::names() {
+  std::vector<std::string> out;
+  for (const auto& e : kDescriptors)
+    if (e.ready) out.emplace_back(e.name);
+  return out;
+}
 
 std::unique_ptr<Descriptor> Descriptor::create(const std::string& name, const Json& options) {
-  if (name == "intensity_profile") {
-    return std::make_unique<IntensityProfile>(
-        optionsFromJson<IntensityProfileOptions>(options, name));
-  }
+  for (const auto& e : kDescriptors)
+    if (name == e.name) return e.create(options);
   std::string list;
   for (const auto& n : names()) list += (list.empty() ? "" : ", ") + n;
   throwConfig("unknown descriptor '" + name + "'; valid descriptors: " + list);
+}
+
+Json valueToJson(const DescriptorValue& value) {
+  if (const auto* d = std::get_if<DenseDescriptor>(&value)) {
+    return {{"type", "dense"}, {"shape", {d->rows, d->cols}}, {"values", d->values}};
+  }
+  const auto& f = std::get<FeatureSet>(value);
+  Json keypoints = Json::array(), descriptors = Json::array();
+  for (size_t i = 0; i < f.keypoints.size(); ++i) {
+    const cv::KeyPoint& k = f.keypoints[i];
+    keypoints.push_back({{"x", k.pt.x}, {"y", k.pt.y}, {"size", k.size}, {"angle", k.angle},
+                         {"response", k.response}, {"octave", k.octave}});
+    std::string hex;
+    char buf[3];
+    for (int c = 0; c < f.descriptors.cols; ++c) {
+      std::snprintf(buf, sizeof buf, "%02x", f.descriptors.at<uint8_t>(static_cast<int>(i), c));
+      hex += buf;
+    }
+    descriptors.push_back(hex);
+  }
+  return {{"type", "features"}, {"count", f.keypoints.size()}, {"keypoints", keypoints},
+          {"descriptors", descriptors}};
 }
 
 }  // namespace ratvision::descriptors

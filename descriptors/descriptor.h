@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -18,13 +19,55 @@ struct DenseDescriptor {
   std::vector<double> values;
 };
 
-/// How two descriptors of one kind are compared: RatSLAM's shifted sum of
-/// absolute differences over columns (see matching/store.h).
+/// A set of binary features (ORB): keypoints and one 32-byte row each
+/// (CV_8U). An empty set is a valid descriptor.
+struct FeatureSet {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  // N x 32, CV_8U
+};
+
+using DescriptorValue = std::variant<DenseDescriptor, FeatureSet>;
+
+/// How dense descriptors are compared: RatSLAM's shifted sum of absolute
+/// differences over columns (matching/template_store.h). With shift 0 and
+/// `total` it is the plain L1 distance.
 struct ShiftedSad {
   int shift = 0;           // columns shifted each way (non-panoramic)
   int step = 1;            // shift step, columns
   bool panoramic = false;  // compare at every circular shift instead
   double value_max = 1.0;  // upper end of the cell values, for 8-bit quantisation
+  bool total = false;      // error is the sum of absolute differences, not their mean
+  bool mean_gate = true;   // learning mode skips templates whose mean differs by > threshold + 0.005
+  int rows = 0;            // template rows, cells
+  int cols = 0;            // template columns, cells
+};
+
+/// How feature sets are compared (matching/feature_store.h).
+struct FeatureMatching {
+  double ratio = 0.8;           // Lowe ratio: best / second-best Hamming distance below this
+  bool mutual = true;           // also require the match to be mutual (cross-check)
+  std::string index = "lsh";    // store search: "lsh" (FLANN LSH) or "brute_force"
+  int lsh_tables = 6;           // LSH hash tables
+  int lsh_key_bits = 14;        // LSH key size, bits
+  int lsh_multi_probe = 1;      // LSH multi-probe level
+  int candidates = 10;          // templates re-scored exactly after LSH voting
+  bool geometric_check = false; // RANSAC fundamental-matrix inliers on the candidates
+  double ransac_threshold = 3.0;  // pixels
+};
+
+/// How a descriptor wants to be compared (as OpenCV's defaultNorm()).
+using Comparison = std::variant<ShiftedSad, FeatureMatching>;
+
+/// Rules of learning mode that some published methods add (Prasser et al.
+/// 2004): both off by default.
+struct LearningRules {
+  int expectation_window = 0;  // > 0: templates further than this from the previous best are suppressed
+};
+
+/// One intermediate stage of a descriptor, for `ratvision describe`.
+struct Stage {
+  std::string name;
+  cv::Mat image;  // 8-bit grey or BGR, for display
 };
 
 /// An image descriptor, created by name from JSON options.
@@ -38,16 +81,26 @@ class Descriptor {
   /// not fit the options (e.g. a crop box outside the image).
   virtual void checkImageSize(cv::Size size) const = 0;
   /// The descriptor of one 8-bit grey or BGR image.
-  virtual DenseDescriptor compute(const cv::Mat& image) const = 0;
-  virtual ShiftedSad comparison() const = 0;
+  virtual DescriptorValue compute(const cv::Mat& image) const = 0;
+  virtual Comparison comparison() const = 0;
   /// The match threshold of the options (learning mode, and the operating
   /// point reported in retrieval mode).
   virtual double matchThreshold() const = 0;
+  virtual LearningRules learningRules() const { return {}; }
+  /// Whether a value carries no visual input (e.g. all complex cells near
+  /// zero): such frames go to a reserved template and never claim a loop.
+  virtual bool isBlank(const DescriptorValue& /*value*/) const { return false; }
+  /// The intermediate stages of computing one image, for display.
+  virtual std::vector<Stage> stages(const cv::Mat& image) const = 0;
 
-  /// Creates a descriptor by name ("intensity_profile"); throws a config
-  /// error listing the valid names for an unknown one.
+  /// Creates a descriptor by name ("intensity_profile", "ft_profile",
+  /// "gabor_grid", "orb"); throws a config error listing the valid names.
   static std::unique_ptr<Descriptor> create(const std::string& name, const Json& options);
   static std::vector<std::string> names();
 };
+
+/// A descriptor value as JSON: dense {shape, values}; features {keypoints,
+/// descriptors as hex strings}.
+Json valueToJson(const DescriptorValue& value);
 
 }  // namespace ratvision::descriptors

@@ -2,62 +2,28 @@
 
 #include <string>
 
-#include "descriptors/descriptor.h"
-#include "descriptors/preprocess.h"
+#include "descriptors/profile.h"
 
 namespace ratvision::descriptors {
 
-/// RatSLAM intensity templates. With template_y_size > 1 this is the
-/// OpenRatSLAM visual template (Ball et al. 2013); with template_y_size 1
-/// and profile_sum_normalisation it is the 1-D column profile of Milford et
-/// al. (2004) and Kyprou (2009). Defaults: the OpenRatSLAM St Lucia values,
-/// with the crop set to the whole frame.
-struct IntensityProfileOptions {
-  int image_crop_x_min = 0;   // crop box left edge, pixels
-  int image_crop_x_max = -1;  // crop box right edge (exclusive), pixels; -1 = image width
-  int image_crop_y_min = 0;   // crop box top edge, pixels
-  int image_crop_y_max = -1;  // crop box bottom edge (exclusive), pixels; -1 = image height
-  int template_x_size = 60;   // template columns, cells
-  int template_y_size = 10;   // template rows, cells
-  double vt_normalisation = 0.4;  // global normalisation: target template mean; 0 = off
-  bool profile_sum_normalisation = false;  // scale the template to sum to one
-  int vt_patch_normalisation = 0;  // patch normalisation radius p, cells; 0 = off
-  double vt_min_patch_normalisation_std = 0.0;  // below this window std a cell becomes 0.5
-  int vt_shift_match = 5;     // columns shifted each way when comparing
-  int vt_step_match = 1;      // shift step, columns
-  bool vt_panoramic = false;  // compare at every circular shift (360 degree images)
-  double vt_match_threshold = 0.085;  // match when the mean abs difference is <= this
-
-  template <class V>
-  void visit(V& v) {
-    v("image_crop_x_min", image_crop_x_min, "crop box left edge, pixels");
-    v("image_crop_x_max", image_crop_x_max, "crop box right edge (exclusive), -1 = width");
-    v("image_crop_y_min", image_crop_y_min, "crop box top edge, pixels");
-    v("image_crop_y_max", image_crop_y_max, "crop box bottom edge (exclusive), -1 = height");
-    v("template_x_size", template_x_size, "template columns");
-    v("template_y_size", template_y_size, "template rows");
-    v("vt_normalisation", vt_normalisation, "global normalisation target mean, 0 = off");
-    v("profile_sum_normalisation", profile_sum_normalisation, "scale to sum one");
-    v("vt_patch_normalisation", vt_patch_normalisation, "patch normalisation radius, 0 = off");
-    v("vt_min_patch_normalisation_std", vt_min_patch_normalisation_std, "minimum window std");
-    v("vt_shift_match", vt_shift_match, "columns shifted each way");
-    v("vt_step_match", vt_step_match, "shift step, columns");
-    v("vt_panoramic", vt_panoramic, "compare at every circular shift");
-    v("vt_match_threshold", vt_match_threshold, "match threshold, mean abs difference");
-  }
-  void check(const std::string& where) const;
-  Crop crop() const { return {image_crop_x_min, image_crop_x_max, image_crop_y_min, image_crop_y_max}; }
-};
+/// RatSLAM intensity templates: block means of grey / 255 over the crop.
+/// With template_y_size > 1 this is the OpenRatSLAM visual template (Ball
+/// et al. 2013); with template_y_size 1 it is the 1-D column profile of
+/// Milford et al. (2004) and Kyprou (2009).
+using IntensityProfileOptions = ProfileOptions;
 
 class IntensityProfile : public Descriptor {
  public:
   explicit IntensityProfile(const IntensityProfileOptions& options) : options_(options) {}
   std::string name() const override { return "intensity_profile"; }
   Json options() const override { return optionsToJson(options_); }
-  void checkImageSize(cv::Size size) const override;
-  DenseDescriptor compute(const cv::Mat& image) const override;
-  ShiftedSad comparison() const override;
+  void checkImageSize(cv::Size size) const override { options_.cropBox(size, name()); }
+  DescriptorValue compute(const cv::Mat& image) const override { return computeDense(image); }
+  Comparison comparison() const override { return options_.comparison(); }
   double matchThreshold() const override { return options_.vt_match_threshold; }
+  std::vector<Stage> stages(const cv::Mat& image) const override;
+
+  DenseDescriptor computeDense(const cv::Mat& image) const;
 
  private:
   IntensityProfileOptions options_;

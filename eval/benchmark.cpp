@@ -20,7 +20,8 @@ double msSince(Clock::time_point t0) {
 
 struct ActiveRun {
   std::unique_ptr<descriptors::Descriptor> descriptor;
-  std::vector<std::optional<descriptors::DenseDescriptor>> values;  // per frame, refs first
+  std::vector<std::optional<descriptors::DescriptorValue>> values;  // per frame, refs first
+  std::vector<bool> blank;                                          // per frame: no visual input
   double describe_ms = 0.0;
   size_t described = 0;
 };
@@ -30,16 +31,13 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
                   const BenchmarkOptions& options, const ProgressFn& progress) {
   const size_t n_ref = posing.ref->size();
   const size_t n_all = run.values.size();
-  const auto& first = *std::find_if(run.values.begin(), run.values.end(),
-                                    [](const auto& v) { return v.has_value(); });
-  matching::TemplateStore store(first->rows, first->cols, run.descriptor->comparison(),
-                                options.store_path);
+  const std::unique_ptr<matching::Store> store = matching::createStore(*run.descriptor, options.store_path);
   // Store entries are the reference frames (two traversals) or all frames.
   const size_t n_entries_frames = posing.twoTraversals() ? n_ref : n_all;
   std::vector<uint32_t> entry_frame;
   for (size_t f = 0; f < n_entries_frames; ++f) {
     if (!run.values[f]) continue;
-    store.add(*run.values[f]);
+    store->add(*run.values[f]);
     entry_frame.push_back(static_cast<uint32_t>(f));
   }
   const size_t q_begin = posing.twoTraversals() ? n_ref : 0;
@@ -55,20 +53,20 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
   for (size_t qi = 0; qi < n_queries; ++qi) {
     const size_t f = q_begin + qi;
     if (progress && qi % 64 == 0) progress(out.spec.label + ": retrieval", qi, n_queries);
-    if (!run.values[f]) continue;
+    if (!run.values[f]) continue;  // undecodable
     matching::QueryMatches qm;
     qm.query = static_cast<uint32_t>(qi);
     size_t ref_end = posing.twoTraversals() ? n_ref : (f > posing.min_gap ? f - posing.min_gap : 0);
     qm.ref_end = static_cast<uint32_t>(ref_end);
     const auto entries_end = static_cast<uint32_t>(
         std::lower_bound(entry_frame.begin(), entry_frame.end(), ref_end) - entry_frame.begin());
-    if (entries_end > 0) {
-      std::vector<matching::Match> all = store.compareAll(store.prepare(*run.values[f]), entries_end);
-      for (auto& m : all) m.id = entry_frame[m.id];
-      if (keep_matrix) {
-        for (const auto& m : all) out.distances(static_cast<int>(qi), static_cast<int>(m.id)) = static_cast<float>(m.error);
+    if (entries_end > 0 && !run.blank[f]) {  // a blank query claims nothing
+      std::vector<matching::Match> all;
+      qm.best = store->best(*run.values[f], entries_end, options.top_k, keep_matrix ? &all : nullptr);
+      for (auto& m : qm.best) m.id = entry_frame[m.id];
+      for (const auto& m : all) {
+        out.distances(static_cast<int>(qi), static_cast<int>(entry_frame[m.id])) = static_cast<float>(m.error);
       }
-      qm.best = matching::selectBest(std::move(all), options.top_k);
       ++timed;
     }
     out.matches.push_back(std::move(qm));
@@ -80,19 +78,14 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
 // Learning: RatSLAM local view cells over the whole sequence, refs first.
 void runLearning(ActiveRun& run, DescriptorResult& out, const BenchmarkOptions& options,
                  const datasets::GroundTruth& gt, size_t min_gap, const ProgressFn& progress) {
-  const auto& first = *std::find_if(run.values.begin(), run.values.end(),
-                                    [](const auto& v) { return v.has_value(); });
-  matching::TemplateStore store(first->rows, first->cols, run.descriptor->comparison(),
-                                options.store_path);
-  const double threshold = run.descriptor->matchThreshold();
+  const std::unique_ptr<matching::Store> store = matching::createStore(*run.descriptor, options.store_path);
+  matching::LocalViewCells cells(*store, run.descriptor->matchThreshold(), run.descriptor->learningRules());
   auto t0 = Clock::now();
   size_t timed = 0;
   for (size_t f = 0; f < run.values.size(); ++f) {
     if (progress && f % 64 == 0) progress(out.spec.label + ": learning", f, run.values.size());
     if (!run.values[f]) continue;
-    const matching::LearningEvent e =
-        matching::observe(store, *run.values[f], threshold, static_cast<uint32_t>(f));
-    out.events.push_back(e);
+    out.events.push_back(cells.observe(*run.values[f], static_cast<uint32_t>(f), run.blank[f]));
     ++timed;
   }
   out.timings.learning_ms_per_frame = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
@@ -121,6 +114,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options);
     result.runs[i].resolved_options = runs[i].descriptor->options();
     runs[i].values.resize(n_all);
+    runs[i].blank.resize(n_all, false);
   }
 
   // Decode each frame once and describe it with every descriptor.
@@ -157,6 +151,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
       if (!result.runs[i].skipped.empty()) continue;
       auto t1 = Clock::now();
       runs[i].values[f] = runs[i].descriptor->compute(image);
+      runs[i].blank[f] = runs[i].descriptor->isBlank(*runs[i].values[f]);
       runs[i].describe_ms += msSince(t1);
       ++runs[i].described;
     }
@@ -172,6 +167,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     out.timings.describe_ms_per_frame = runs[i].describe_ms / static_cast<double>(runs[i].described);
     runRetrieval(runs[i], out, posing, options, progress);
     runLearning(runs[i], out, options, learning_gt, posing.min_gap, progress);
+    out.blank_frames = static_cast<size_t>(std::count(runs[i].blank.begin(), runs[i].blank.end(), true));
     runs[i].values.clear();  // free the descriptors before the next run
   }
   if (progress) progress("done", 1, 1);

@@ -16,7 +16,7 @@
 #include "datasets/sequence.h"
 #include "eval/metrics.h"
 #include "matching/match.h"
-#include "matching/template_store.h"
+#include "matching/store.h"
 
 namespace ratvision::eval {
 
@@ -67,7 +67,8 @@ struct DescriptorResult {
   RetrievalMetrics retrieval;
   std::vector<matching::LearningEvent> events;  // learning
   LearningMetrics learning;
-  cv::Mat1f distances;  // queries x refs, NaN where not eligible; empty if too large
+  cv::Mat1f distances;  // queries x refs, NaN where not eligible or not computed; empty if too large
+  size_t blank_frames = 0;  // frames with no visual input (the reserved blank template)
   Timings timings;
 };
 

@@ -165,6 +165,12 @@ LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
       throwInput(where + ": frame " + std::to_string(e.frame) + " does not follow frame " +
                  std::to_string(events[i - 1].frame));
     }
+    // Refs r < ref_end lie more than min_gap frames before t.
+    const uint32_t ref_end = t > min_gap ? static_cast<uint32_t>(t - min_gap) : 0;
+    if (e.blank()) {  // no visual input: never a claim, but a missed loop if one was due
+      if (gt.hasRefBefore(static_cast<uint32_t>(t), ref_end)) ++m.expected;
+      continue;
+    }
     assigned[t] = e.template_id;
     const auto it = created.find(e.template_id);
     if (e.is_new) {
@@ -177,8 +183,6 @@ LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
       throwInput(where + ": matches unknown template " + std::to_string(e.template_id));
     }
 
-    // Refs r < ref_end lie more than min_gap frames before t.
-    const uint32_t ref_end = t > min_gap ? static_cast<uint32_t>(t - min_gap) : 0;
     const auto frame = static_cast<uint32_t>(t);
     if (gt.hasRefBefore(frame, ref_end)) ++m.expected;
     if (e.is_new || t - it->second <= min_gap) continue;  // no claim

@@ -60,7 +60,9 @@ struct LearningMetrics {
 /// Loop-closure claims of learning mode against one-sequence ground truth
 /// (query = later frame, ref = earlier frame) with minimum frame gap.
 /// Events come in ascending frame order; a frame may be missing (skipped as
-/// undecodable), and is then neither expected nor a claim.
+/// undecodable), and is then neither expected nor a claim. A blank frame
+/// (kBlankTemplate, no visual input) is never a claim; when it has a
+/// reachable pair it is expected, so it counts as a miss.
 /// Throws an input error when frames do not ascend, a new
 /// template reuses an id, a match names an unknown template, or the ground
 /// truth has fewer than N frames.

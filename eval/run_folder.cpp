@@ -99,6 +99,7 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
       run["folder"] = names[i];
       run["retrieval"] = retrievalJson(r.retrieval);
       run["learning"] = learningJson(r.learning);
+      run["learning"]["blank_frames"] = r.blank_frames;
       run["timings"] = {{"describe_ms_per_frame", r.timings.describe_ms_per_frame},
                         {"retrieval_ms_per_query", r.timings.retrieval_ms_per_query},
                         {"learning_ms_per_frame", r.timings.learning_ms_per_frame},

@@ -1,22 +1,46 @@
 #include "matching/local_view.h"
 
+#include <cstdlib>
 #include <limits>
 
 namespace ratvision::matching {
 
-LearningEvent observe(TemplateStore& store, const descriptors::DenseDescriptor& d, double threshold,
-                      uint32_t frame) {
-  const PreparedQuery q = store.prepare(d);
-  const std::optional<Match> m = store.bestGated(q, threshold);
+LocalViewCells::LocalViewCells(Store& store, double threshold, descriptors::LearningRules rules)
+    : store_(store), threshold_(threshold), rules_(rules) {}
+
+LearningEvent LocalViewCells::observe(const descriptors::DescriptorValue& value, uint32_t frame,
+                                      bool blank) {
   LearningEvent e;
   e.frame = frame;
-  e.error = m ? m->error : std::numeric_limits<double>::infinity();
-  if (m && m->error <= threshold) {
+  e.error = std::numeric_limits<double>::infinity();
+  if (blank) {
+    e.template_id = kBlankTemplate;
+    return e;
+  }
+  std::optional<Match> m;
+  std::optional<Match> overall;  // the unsuppressed best
+  if (rules_.expectation_window > 0 && previous_best_ >= 0 && store_.size() > 0) {
+    std::vector<Match> all;
+    const std::vector<Match> top = store_.best(value, static_cast<uint32_t>(store_.size()), 1, &all);
+    if (!top.empty()) overall = top[0];
+    for (const Match& c : all) {
+      if (std::llabs(static_cast<int64_t>(c.id) - previous_best_) > rules_.expectation_window) continue;
+      if (!m || c.error < m->error) m = c;
+    }
+  } else {
+    m = store_.bestForLearning(value, threshold_);
+    overall = m;
+  }
+  if (m) e.error = m->error;
+  if (m && m->error <= threshold_) {
     e.template_id = m->id;
   } else {
-    e.template_id = store.add(d);
+    e.template_id = store_.add(value);
     e.is_new = true;
   }
+  // The next frame expects the unsuppressed best when it matches, else
+  // this frame's own template.
+  previous_best_ = (overall && overall->error <= threshold_) ? overall->id : e.template_id;
   return e;
 }
 
@@ -25,6 +49,21 @@ std::vector<double> activations(const TemplateStore& store, const PreparedQuery&
   for (const Match& m : store.compareAll(q, static_cast<uint32_t>(store.size()))) {
     if (m.error <= threshold) a[m.id] = threshold - m.error;
   }
+  return a;
+}
+
+std::vector<double> inverseActivations(const std::vector<Match>& errors, size_t num_templates,
+                                       double d_max, double epsilon) {
+  std::vector<double> a(num_templates, 0.0);
+  double sum = 0;
+  for (const Match& m : errors) {
+    if (m.id < num_templates && m.error <= d_max) {
+      a[m.id] = 1.0 / (m.error + epsilon);
+      sum += a[m.id];
+    }
+  }
+  if (sum > 0)
+    for (double& v : a) v /= sum;
   return a;
 }
 

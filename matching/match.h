@@ -20,12 +20,16 @@ struct QueryMatches {
   std::vector<Match> best; // ascending error, at most K; ids are ref indices
 };
 
+/// The reserved "no visual input" template (Prasser et al. 2004).
+inline constexpr uint32_t kBlankTemplate = 0xffffffffu;
+
 /// What learning mode (RatSLAM local view cells) decided for one frame.
 struct LearningEvent {
   uint32_t frame = 0;
-  uint32_t template_id = 0;  // the matched or the newly created template
+  uint32_t template_id = 0;  // the matched or the newly created template, or kBlankTemplate
   bool is_new = false;
-  double error = 0.0;        // best error against the store (infinity if empty)
+  double error = 0.0;        // best error against the store (infinity if empty or blank)
+  bool blank() const { return template_id == kBlankTemplate; }
 };
 
 }  // namespace ratvision::matching

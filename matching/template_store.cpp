@@ -14,14 +14,6 @@ constexpr double kMeanGateEpsilon = 0.005;  // OpenRatSLAM's slack on the mean g
 constexpr size_t kPadding = 32;             // the AVX2 kernel reads past a run's end
 }  // namespace
 
-StorePath parseStorePath(const std::string& name) {
-  if (name == "exact") return StorePath::kExact;
-  if (name == "fast") return StorePath::kFast;
-  throwConfig("store path '" + name + "' is not one of: exact, fast");
-}
-
-std::string toString(StorePath path) { return path == StorePath::kExact ? "exact" : "fast"; }
-
 TemplateStore::TemplateStore(int rows, int cols, const descriptors::ShiftedSad& comparison,
                              StorePath path)
     : rows_(rows), cols_(cols), cmp_(comparison), path_(path), avx2_(cpuHasAvx2()) {
@@ -119,7 +111,7 @@ bool TemplateStore::compareExactSum(const PreparedQuery& q, uint32_t id, double&
 Match TemplateStore::exactMatch(uint32_t id, double sum, int offset) const {
   Match m;
   m.id = id;
-  m.error = sum / compared_cells_;
+  m.error = cmp_.total ? sum : sum / compared_cells_;
   m.shift = cmp_.panoramic ? offset : offset - cmp_.shift;
   return m;
 }
@@ -147,7 +139,7 @@ void TemplateStore::compareFast(const PreparedQuery& q, uint32_t begin, uint32_t
   } else {
     sadBestScalar(b, count, sums.data(), offsets.data());
   }
-  const double to_error = 1.0 / (quant_scale_ * compared_cells_);
+  const double to_error = 1.0 / (quant_scale_ * (cmp_.total ? 1 : compared_cells_));
   for (size_t i = 0; i < count; ++i) {
     const int o = offsets[i] * cmp_.step;
     out[i].id = static_cast<uint32_t>(begin + i);
@@ -176,16 +168,6 @@ std::vector<Match> TemplateStore::compareAll(const PreparedQuery& q, uint32_t en
   return out;
 }
 
-std::vector<Match> selectBest(std::vector<Match> all, size_t k) {
-  auto less = [](const Match& a, const Match& b) {
-    return a.error < b.error || (a.error == b.error && a.id < b.id);
-  };
-  k = std::min(k, all.size());
-  std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(k), all.end(), less);
-  all.resize(k);
-  return all;
-}
-
 std::vector<Match> TemplateStore::best(const PreparedQuery& q, uint32_t end, size_t k) const {
   return selectBest(compareAll(q, end), k);
 }
@@ -195,7 +177,7 @@ std::optional<Match> TemplateStore::bestGated(const PreparedQuery& q, double thr
   double min_sum = std::numeric_limits<double>::infinity();
   int min_offset = 0;
   for (uint32_t id = 0; id < size(); ++id) {
-    if (std::abs(q.mean - means_[id]) > threshold + kMeanGateEpsilon) continue;
+    if (cmp_.mean_gate && std::abs(q.mean - means_[id]) > threshold + kMeanGateEpsilon) continue;
     if (path_ == StorePath::kExact) {
       if (compareExactSum(q, id, min_sum, min_offset)) best = exactMatch(id, min_sum, min_offset);
     } else {
@@ -205,6 +187,22 @@ std::optional<Match> TemplateStore::bestGated(const PreparedQuery& q, double thr
     }
   }
   return best;
+}
+
+uint32_t TemplateStore::add(const descriptors::DescriptorValue& value) {
+  return add(std::get<descriptors::DenseDescriptor>(value));
+}
+
+std::vector<Match> TemplateStore::best(const descriptors::DescriptorValue& query, uint32_t end,
+                                       size_t k, std::vector<Match>* all) const {
+  std::vector<Match> errors = compareAll(prepare(std::get<descriptors::DenseDescriptor>(query)), end);
+  if (all) *all = errors;
+  return selectBest(std::move(errors), k);
+}
+
+std::optional<Match> TemplateStore::bestForLearning(const descriptors::DescriptorValue& query,
+                                                    double threshold) const {
+  return bestGated(prepare(std::get<descriptors::DenseDescriptor>(query)), threshold);
 }
 
 double TemplateStore::shiftToRadians(int shift) const {

@@ -7,19 +7,9 @@
 
 #include "descriptors/descriptor.h"
 #include "matching/match.h"
+#include "matching/store.h"
 
 namespace ratvision::matching {
-
-/// Which implementation compares templates; both follow the same formula.
-enum class StorePath {
-  kExact,  // doubles, in OpenRatSLAM's summation order
-  kFast,   // 8-bit quantised templates, AVX2 when the CPU has it
-};
-StorePath parseStorePath(const std::string& name);  // "exact" or "fast"
-std::string toString(StorePath path);
-
-/// The k lowest-error matches, ascending (ties: lowest id).
-std::vector<Match> selectBest(std::vector<Match> all, size_t k);
 
 /// A query prepared once for comparisons against a store.
 struct PreparedQuery {
@@ -36,14 +26,20 @@ struct PreparedQuery {
 /// offsets 0..2s in steps of `step`; the error is the mean absolute
 /// difference per compared cell. A panoramic template is compared at every
 /// circular shift. Ties go to the lowest template id, then the lowest offset.
-class TemplateStore {
+/// With `total` (and shift 0) the error is the plain L1 distance.
+class TemplateStore : public Store {
  public:
   TemplateStore(int rows, int cols, const descriptors::ShiftedSad& comparison, StorePath path);
 
   PreparedQuery prepare(const descriptors::DenseDescriptor& d) const;
   /// Stores a template and returns its id (ids count from 0).
   uint32_t add(const descriptors::DenseDescriptor& d);
-  size_t size() const { return means_.size(); }
+  uint32_t add(const descriptors::DescriptorValue& value) override;
+  size_t size() const override { return means_.size(); }
+  std::vector<Match> best(const descriptors::DescriptorValue& query, uint32_t end, size_t k,
+                          std::vector<Match>* all = nullptr) const override;
+  std::optional<Match> bestForLearning(const descriptors::DescriptorValue& query,
+                                       double threshold) const override;
   StorePath path() const { return path_; }
 
   /// Best shift and error of template `id` against the query.
@@ -53,8 +49,8 @@ class TemplateStore {
   /// Errors of every template [0, end) against the query, in id order.
   std::vector<Match> compareAll(const PreparedQuery& q, uint32_t end) const;
   /// Learning mode: the best template among those whose mean differs from
-  /// the query's by at most threshold + 0.005 (OpenRatSLAM's mean gate);
-  /// nullopt when none passes the gate.
+  /// the query's by at most threshold + 0.005 (OpenRatSLAM's mean gate, when
+  /// the comparison has it); nullopt when none passes the gate.
   std::optional<Match> bestGated(const PreparedQuery& q, double threshold) const;
 
   /// Relative rotation of a panoramic match, radians in (-pi, pi].

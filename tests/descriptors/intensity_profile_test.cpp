@@ -94,10 +94,10 @@ TEST(IntensityProfile, GlobalNormalisationIsInvariantToGain) {
   cv::Mat m = texture(40, 60, 1);
   cv::Mat bright = m * 2;
   auto p = make({{"template_x_size", 12}, {"template_y_size", 4}, {"vt_normalisation", 0.3}, {"vt_shift_match", 2}});
-  auto a = p.compute(m), b = p.compute(bright);
+  auto a = p.computeDense(m), b = p.computeDense(bright);
   for (size_t i = 0; i < a.values.size(); ++i) EXPECT_NEAR(a.values[i], b.values[i], 1e-12);
   auto raw = make({{"template_x_size", 12}, {"template_y_size", 4}, {"vt_normalisation", 0}, {"vt_shift_match", 2}});
-  EXPECT_NEAR(raw.compute(bright).values[0], 2 * raw.compute(m).values[0], 1e-12);
+  EXPECT_NEAR(raw.computeDense(bright).values[0], 2 * raw.computeDense(m).values[0], 1e-12);
 }
 
 TEST(IntensityProfile, ShiftingTheImageByABlockShiftsTheColumns) {
@@ -105,7 +105,7 @@ TEST(IntensityProfile, ShiftingTheImageByABlockShiftsTheColumns) {
   cv::Mat shifted(20, 60, CV_8UC1, cv::Scalar(0));
   m.colRange(0, 55).copyTo(shifted.colRange(5, 60));
   auto p = make({{"template_x_size", 12}, {"template_y_size", 2}, {"vt_normalisation", 0}, {"vt_shift_match", 2}});
-  auto a = p.compute(m), b = p.compute(shifted);
+  auto a = p.computeDense(m), b = p.computeDense(shifted);
   for (int y = 0; y < 2; ++y)
     for (int x = 1; x < 12; ++x) EXPECT_DOUBLE_EQ(b.values[y * 12 + x], a.values[y * 12 + x - 1]);
 }
@@ -114,7 +114,7 @@ TEST(IntensityProfile, ColumnProfileSumsToOne) {
   cv::Mat m = texture(30, 64, 3);
   auto p = make({{"template_x_size", 64}, {"template_y_size", 1}, {"vt_normalisation", 0},
                  {"profile_sum_normalisation", true}});
-  auto d = p.compute(m);
+  auto d = p.computeDense(m);
   EXPECT_EQ(d.rows, 1);
   EXPECT_EQ(d.cols, 64);
   EXPECT_NEAR(std::accumulate(d.values.begin(), d.values.end(), 0.0), 1.0, 1e-12);

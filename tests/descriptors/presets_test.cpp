@@ -18,15 +18,15 @@ TEST(Presets, EveryPresetCreatesItsDescriptor) {
 TEST(Presets, PublishedValues) {
   auto stlucia = Descriptor::create("intensity_profile", findPreset("openratslam_stlucia").options);
   EXPECT_DOUBLE_EQ(stlucia->matchThreshold(), 0.085);
-  EXPECT_EQ(stlucia->comparison().shift, 5);
+  EXPECT_EQ(std::get<ShiftedSad>(stlucia->comparison()).shift, 5);
   EXPECT_EQ(stlucia->options()["image_crop_x_max"], 600);
   EXPECT_EQ(stlucia->options()["vt_normalisation"], 0.4);
   auto irat = Descriptor::create("intensity_profile", findPreset("openratslam_irat").options);
   EXPECT_EQ(irat->options()["template_y_size"], 20);
-  EXPECT_EQ(irat->comparison().shift, 4);
+  EXPECT_EQ(std::get<ShiftedSad>(irat->comparison()).shift, 4);
   EXPECT_DOUBLE_EQ(irat->matchThreshold(), 0.03);
   auto nc = Descriptor::create("intensity_profile", findPreset("openratslam_newcollege").options);
-  EXPECT_TRUE(nc->comparison().panoramic);
+  EXPECT_TRUE(std::get<ShiftedSad>(nc->comparison()).panoramic);
   EXPECT_EQ(nc->options()["vt_patch_normalisation"], 2);
   EXPECT_DOUBLE_EQ(nc->matchThreshold(), 0.054);
   EXPECT_DOUBLE_EQ(Descriptor::create("intensity_profile", findPreset("kyprou2009_indoor").options)->matchThreshold(), 0.06);

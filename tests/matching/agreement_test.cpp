@@ -21,8 +21,12 @@ using descriptors::DenseDescriptor;
 
 std::vector<DenseDescriptor> describe(datasets::Sequence& seq, const descriptors::Descriptor& d) {
   std::vector<DenseDescriptor> out;
-  for (size_t i = 0; i < seq.size(); ++i) out.push_back(d.compute(seq.frame(i)));
+  for (size_t i = 0; i < seq.size(); ++i) out.push_back(std::get<DenseDescriptor>(d.compute(seq.frame(i))));
   return out;
+}
+
+descriptors::ShiftedSad sadOf(const descriptors::Descriptor& d) {
+  return std::get<descriptors::ShiftedSad>(d.comparison());
 }
 
 // Fraction of queries whose fast-path best is the exact best, or a template
@@ -54,13 +58,13 @@ TEST(FastPathAgreement, SyntheticSequence) {
   for (const char* preset : {"openratslam_newcollege", "kyprou2009_indoor"}) {
     auto d = descriptors::Descriptor::create("intensity_profile", descriptors::findPreset(preset).options);
     auto values = describe(*seq, *d);
-    const double a = agreement(values, values, d->comparison(), 50, true);
+    const double a = agreement(values, values, sadOf(*d), 50, true);
     RecordProperty(preset, std::to_string(a));
     EXPECT_GE(a, 0.995) << preset;
   }
   auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
   auto values = describe(*seq, *d);
-  EXPECT_GE(agreement(values, values, d->comparison(), 50, true), 0.995);
+  EXPECT_GE(agreement(values, values, sadOf(*d), 50, true), 0.995);
 }
 
 TEST(FastPathAgreement, Nordland) {
@@ -71,7 +75,7 @@ TEST(FastPathAgreement, Nordland) {
   auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
   auto refs = describe(*summer, *d);
   auto queries = describe(*winter, *d);
-  const double a = agreement(refs, queries, d->comparison(), 0, false);
+  const double a = agreement(refs, queries, sadOf(*d), 0, false);
   RecordProperty("agreement", std::to_string(a));
   EXPECT_GE(a, 0.995);
 }
@@ -121,13 +125,14 @@ TEST(LearningMode, ReproducesTheOpenRatSlamLoopFrameByFrame) {
   so.laps = 2;
   auto seq = datasets::openSynthetic(so);
   auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
-  const auto c = d->comparison();
+  const auto c = sadOf(*d);
   TemplateStore store(10, 60, c, StorePath::kExact);
+  LocalViewCells cells(store, d->matchThreshold());
   ReferenceLocalView ref{60, 10, c.shift, c.step, d->matchThreshold(), {}, {}};
   size_t matched = 0;
   for (size_t f = 0; f < seq->size(); ++f) {
-    const DenseDescriptor v = d->compute(seq->frame(f));
-    const LearningEvent e = observe(store, v, d->matchThreshold(), static_cast<uint32_t>(f));
+    const DenseDescriptor v = std::get<DenseDescriptor>(d->compute(seq->frame(f)));
+    const LearningEvent e = cells.observe(v, static_cast<uint32_t>(f));
     ASSERT_EQ(e.template_id, ref.observe(v.values)) << "frame " << f;
     matched += e.is_new ? 0 : 1;
   }
