@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,7 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
       ->capture_default_str();
   c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
   c->add_flag("--all-presets", a.all_presets,
-              "Run the defaults and every preset that fits the images (as the synthetic default does)");
+              "Run every descriptor's defaults and every preset that fits the images");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
   c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
   c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")->capture_default_str();
@@ -90,7 +91,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
 
   const std::string out = a.out.empty() ? "runs/" + timestamp("%Y%m%d-%H%M%S") : a.out;
-  eval::checkOutputFolder(out, a.force);
+  checkOutputFolder(out, a.force);
 
   // The data and its ground truth.
   std::unique_ptr<datasets::Sequence> ref, query;
@@ -143,9 +144,11 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
   if (specs.empty()) {
     for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true});
-    if (synthetic || a.all_presets) {
+    if (a.all_presets) {
       const cv::Size size = ref->frame(0).size();
+      const auto available = descriptors::Descriptor::names();
       for (const auto& p : descriptors::builtinPresets()) {
+        if (std::find(available.begin(), available.end(), p.descriptor) == available.end()) continue;
         try {
           descriptors::Descriptor::create(p.descriptor, p.options)->checkImageSize(size);
           specs.push_back(specOf(p));

@@ -30,7 +30,14 @@ struct SynthArgs {
   bool force = false;
 };
 
+struct DescribeArgs {
+  std::string image, descriptor, preset, config, out;
+  bool force = false;
+};
+
 void addBenchCommand(CLI::App& app, BenchArgs& args);
+void addDescribeCommand(CLI::App& app, DescribeArgs& args);
+int runDescribe(const DescribeArgs& args);
 void addSynthCommand(CLI::App& app, SynthArgs& args);
 void addPresetsCommand(CLI::App& app);
 int runBench(const BenchArgs& args, const std::string& command_line);

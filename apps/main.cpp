@@ -1,21 +1,36 @@
 // The `ratvision` command line: parses arguments and calls the modules.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "apps/commands.h"
 #include "common/error.h"
 
 int main(int argc, char** argv) {
   using namespace ratvision;
+  // Frames are processed one after another and images are small: OpenCV's
+  // thread pool only adds synchronisation (it made the FT profile 9x
+  // slower), and single-core timings are what docs/performance.md reports.
+  cv::setNumThreads(1);
+  // Each frame allocates and frees image buffers of about 1 MB. With glibc's
+  // defaults these are mmapped and returned to the kernel every time, and
+  // the page faults cost more than the descriptors (the FT profile went
+  // from 0.9 to 8 ms per frame). Keep them in the heap instead.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"RatVision: loop-closure benchmarks for RatSLAM-style visual front ends"};
   app.require_subcommand(1);
   apps::BenchArgs bench;
   apps::addBenchCommand(app, bench);
   apps::SynthArgs synth;
   apps::addSynthCommand(app, synth);
+  apps::DescribeArgs describe;
+  apps::addDescribeCommand(app, describe);
   apps::addPresetsCommand(app);
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
@@ -23,6 +38,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     if (app.got_subcommand("bench")) return apps::runBench(bench, command_line);
     if (app.got_subcommand("synth")) return apps::runSynth(synth);
+    if (app.got_subcommand("describe")) return apps::runDescribe(describe);
     if (app.got_subcommand("presets")) return apps::runPresets();
   } catch (const CLI::ParseError& e) {
     // --help prints and exits 0; every usage error exits with 2.

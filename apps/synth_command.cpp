@@ -8,7 +8,6 @@
 #include "datasets/ground_truth.h"
 #include "datasets/synthetic_world.h"
 #include "descriptors/presets.h"
-#include "eval/run_folder.h"
 
 namespace ratvision::apps {
 namespace fs = std::filesystem;
@@ -26,33 +25,21 @@ void addSynthCommand(CLI::App& app, SynthArgs& a) {
 }
 
 int runSynth(const SynthArgs& a) {
-  eval::checkOutputFolder(a.out, a.force);
+  checkOutputFolder(a.out, a.force);
   datasets::SynthOptions options;
   if (!a.config.empty()) options = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.config), a.config);
   datasets::SyntheticWorld world(options);
   const double heading = a.gt_heading_deg < 0 ? -1.0 : a.gt_heading_deg * std::numbers::pi / 180.0;
   const datasets::GroundTruth gt = datasets::revisitsFromPoses(world.poses(), a.gt_radius, a.min_gap, heading);
 
-  // Write into a sibling folder and rename, so `out` is absent or complete.
-  const fs::path out(a.out);
-  const fs::path tmp = out.string() + ".partial";
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp, ec);
-  if (ec) throwOutput(tmp.string() + ": cannot create folder: " + ec.message());
-  try {
+  writeFolderAtomically(a.out, a.force, [&](const fs::path& tmp) {
     datasets::writeSyntheticDataset(world, tmp);
     std::string csv = "query,ref\n";
     for (size_t q = 0; q < gt.numQueries(); ++q)
       for (uint32_t r : gt.refsOf(static_cast<uint32_t>(q))) csv += std::to_string(q) + "," + std::to_string(r) + "\n";
     writeFileAtomic(tmp / "ground_truth.csv", csv);
     writeFileAtomic(tmp / "synth.json", optionsToJson(options).dump(2) + "\n");
-    if (fs::exists(out)) fs::remove_all(out);
-    fs::rename(tmp, out);
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  });
   std::printf("wrote %zu frames, poses.csv and ground_truth.csv (%zu pairs) to %s\n", world.size(),
               gt.numPairs(), a.out.c_str());
   return 0;

@@ -16,9 +16,9 @@ struct Entry {
 };
 constexpr Entry kDescriptors[] = {
     {"intensity_profile", createIntensityProfile, true},
-    {"ft_profile", createFtProfile, false},
-    {"gabor_grid", createGaborGrid, false},
-    {"orb", createOrb, false},
+    {"ft_profile", createFtProfile, true},
+    {"gabor_grid", createGaborGrid, true},
+    {"orb", createOrb, true},
 };
 
 }  // namespace

@@ -46,10 +46,12 @@ struct ShiftedSad {
 struct FeatureMatching {
   double ratio = 0.8;           // Lowe ratio: best / second-best Hamming distance below this
   bool mutual = true;           // also require the match to be mutual (cross-check)
+  int max_hamming = 64;         // a nearest neighbour further than this is no match, bits
   std::string index = "lsh";    // store search: "lsh" (FLANN LSH) or "brute_force"
-  int lsh_tables = 6;           // LSH hash tables
-  int lsh_key_bits = 14;        // LSH key size, bits
-  int lsh_multi_probe = 1;      // LSH multi-probe level
+  int lsh_tables = 4;           // LSH hash tables (defaults measured in docs/descriptors-orb.md)
+  int lsh_key_bits = 12;        // LSH key size, bits
+  int lsh_multi_probe = 0;      // LSH multi-probe level
+  int lsh_neighbours = 4;       // LSH: nearest stored features per query feature that vote
   int candidates = 10;          // templates re-scored exactly after LSH voting
   bool geometric_check = false; // RANSAC fundamental-matrix inliers on the candidates
   double ransac_threshold = 3.0;  // pixels

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "common/error.h"
 
 namespace ratvision::descriptors {
@@ -92,6 +94,88 @@ void patchNormalise(std::vector<double>& cells, int rows, int cols, int p, doubl
       }
     }
   }
+}
+
+cv::Mat1f resizedGrey(const cv::Mat& image, cv::Size size) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throwInput("resizedGrey: expected a non-empty 8-bit grey or BGR image");
+  cv::Mat small = image;
+  if (image.size() != size) cv::resize(image, small, size, 0, 0, cv::INTER_AREA);
+  cv::Mat1f grey(size);
+  if (small.channels() == 1) {
+    small.convertTo(grey, CV_32F, 1.0 / 255.0);
+  } else {
+    for (int y = 0; y < size.height; ++y) {
+      const uint8_t* p = small.ptr<uint8_t>(y);
+      float* g = grey.ptr<float>(y);
+      for (int x = 0; x < size.width; ++x)
+        g[x] = static_cast<float>(p[3 * x] + p[3 * x + 1] + p[3 * x + 2]) / (3.0f * 255.0f);
+    }
+  }
+  return grey;
+}
+
+double standardise(cv::Mat1f& image, double min_std) {
+  double sum = 0, sum2 = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    const float* p = image.ptr<float>(y);
+    for (int x = 0; x < image.cols; ++x) sum += p[x];
+  }
+  const double n = static_cast<double>(image.total());
+  const double mean = sum / n;
+  for (int y = 0; y < image.rows; ++y) {
+    const float* p = image.ptr<float>(y);
+    for (int x = 0; x < image.cols; ++x) sum2 += (p[x] - mean) * (p[x] - mean);
+  }
+  const double std = std::sqrt(sum2 / n);
+  const double scale = 1.0 / std::max(std, min_std);
+  image.convertTo(image, CV_32F, scale, -mean * scale);
+  return std;
+}
+
+namespace {
+
+// One pixel's share of one cell along an axis of n pixels and `cells` cells.
+struct Tap {
+  int pixel;
+  int cell;
+  double weight;
+};
+
+// In units of 1/(n * cells) of the axis, pixel i spans [i * cells, (i + 1) *
+// cells) and cell c spans [c * n, (c + 1) * n): integer overlaps, exact weights.
+std::vector<Tap> areaTaps(int n, int cells) {
+  std::vector<Tap> taps;
+  for (int i = 0; i < n; ++i) {
+    const long lo = static_cast<long>(i) * cells;
+    const long hi = lo + cells;
+    for (long c = lo / n; c < cells && c * n < hi; ++c) {
+      const long overlap = std::min(hi, (c + 1) * n) - std::max(lo, c * n);
+      if (overlap > 0) taps.push_back({i, static_cast<int>(c), static_cast<double>(overlap) / n});
+    }
+  }
+  return taps;
+}
+
+}  // namespace
+
+std::vector<double> areaMeans(const cv::Mat1f& map, int x_cells, int y_cells) {
+  CV_Assert(!map.empty() && x_cells > 0 && y_cells > 0);
+  const std::vector<Tap> xt = areaTaps(map.cols, x_cells);
+  const std::vector<Tap> yt = areaTaps(map.rows, y_cells);
+  std::vector<double> cells(static_cast<size_t>(x_cells) * y_cells, 0.0);
+  std::vector<double> row_cells(static_cast<size_t>(x_cells));
+  size_t k = 0;  // yt is sorted by pixel row
+  for (int y = 0; y < map.rows; ++y) {
+    std::fill(row_cells.begin(), row_cells.end(), 0.0);
+    const float* p = map.ptr<float>(y);
+    for (const Tap& t : xt) row_cells[t.cell] += t.weight * p[t.pixel];
+    for (; k < yt.size() && yt[k].pixel == y; ++k) {
+      double* out = cells.data() + static_cast<size_t>(yt[k].cell) * x_cells;
+      for (int cx = 0; cx < x_cells; ++cx) out[cx] += yt[k].weight * row_cells[cx];
+    }
+  }
+  return cells;
 }
 
 }  // namespace ratvision::descriptors

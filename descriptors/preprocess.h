@@ -40,4 +40,22 @@ void sumNormalise(std::vector<double>& cells);
 /// window has a standard deviation below min_std becomes 0.5.
 void patchNormalise(std::vector<double>& cells, int rows, int cols, int p, double min_std);
 
+/// Grey value / 255 (a colour pixel's grey value is (R + G + B) / 3) of an
+/// 8-bit grey or BGR image resized to `size` with area averaging (bilinear
+/// when enlarging). A colour image is resized before the channels are
+/// averaged, which is cheaper and equal up to the 8-bit rounding of the
+/// resize. An image already of that size is not resampled.
+cv::Mat1f resizedGrey(const cv::Mat& image, cv::Size size);
+
+/// Shifts and scales to zero mean and unit variance (population standard
+/// deviation); the divisor is max(std, min_std) so a nearly uniform image
+/// stays near zero instead of amplifying its noise. Returns the std.
+double standardise(cv::Mat1f& image, double min_std);
+
+/// Area-weighted means of a float map over x_cells x y_cells equal cells
+/// covering the whole map, row-major (a pixel straddling two cells counts in
+/// each by the fraction it overlaps). When the map size is a multiple of the
+/// cell counts this is the plain block mean.
+std::vector<double> areaMeans(const cv::Mat1f& map, int x_cells, int y_cells);
+
 }  // namespace ratvision::descriptors

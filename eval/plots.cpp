@@ -192,25 +192,36 @@ cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,
   cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
   uint32_t max_frame = 0;
   uint32_t max_id = 0;
+  bool any_blank = false;
   for (const auto& e : events) {
     max_frame = std::max(max_frame, e.frame);
-    max_id = std::max(max_id, e.template_id);
+    if (e.blank()) {
+      any_blank = true;
+    } else {
+      max_id = std::max(max_id, e.template_id);
+    }
   }
   Axes axes(img, 0.0, max_frame, 0.0, max_id);
   axes.draw(niceStep(max_frame, 8), niceStep(max_id, 6), "frame", "template");
   const cv::Scalar kNewColour = kPalette[1];      // orange
   const cv::Scalar kMatchedColour = kPalette[0];  // blue
+  const cv::Scalar kBlankColour(128, 128, 128);    // grey, drawn on the frame axis
   const int radius = events.size() > 2000 ? 1 : 2;
+  for (const auto& e : events) {
+    if (e.blank()) cv::circle(img, axes.toPixel(e.frame, 0), radius, kBlankColour, cv::FILLED);
+  }
   // Matches on top: they are the loop closures a reader looks for.
   for (bool pass_new : {true, false}) {
     for (const auto& e : events) {
-      if (e.is_new != pass_new) continue;
+      if (e.blank() || e.is_new != pass_new) continue;
       cv::circle(img, axes.toPixel(e.frame, e.template_id), radius,
                  pass_new ? kNewColour : kMatchedColour, cv::FILLED);
     }
   }
-  drawLegend(img, axes.area(), {{"new template", kNewColour}, {"matched", kMatchedColour}}, false,
-             true);
+  std::vector<std::pair<std::string, cv::Scalar>> legend = {{"new template", kNewColour},
+                                                            {"matched", kMatchedColour}};
+  if (any_blank) legend.push_back({"blank (no visual input)", kBlankColour});
+  drawLegend(img, axes.area(), legend, false, true);
   return img;
 }
 
@@ -339,6 +350,35 @@ void writePng(const cv::Mat& image, const std::filesystem::path& path) {
   }
   if (!ok) throwOutput(path.string() + ": cannot encode PNG");
   writeFileAtomic(path, std::string(png.begin(), png.end()));
+}
+
+cv::Mat3b renderStages(const std::vector<descriptors::Stage>& stages) {
+  constexpr int kBoxW = 400, kBoxH = 300, kLabelH = 28, kPad = 10, kPerRow = 2;
+  const int n = static_cast<int>(stages.size());
+  const int rows = std::max(1, (n + kPerRow - 1) / kPerRow);
+  const int panel_w = kBoxW + 2 * kPad, panel_h = kBoxH + kLabelH + 2 * kPad;
+  cv::Mat3b img(rows * panel_h, std::min(n, kPerRow) * panel_w + (n == 0 ? panel_w : 0),
+                cv::Vec3b(255, 255, 255));
+  for (int i = 0; i < n; ++i) {
+    cv::Mat src = stages[i].image;
+    CV_Assert(!src.empty() && src.depth() == CV_8U);
+    cv::Mat bgr;
+    if (src.channels() == 1) {
+      cv::cvtColor(src, bgr, cv::COLOR_GRAY2BGR);
+    } else {
+      bgr = src;
+    }
+    const double scale = std::min(static_cast<double>(kBoxW) / bgr.cols, static_cast<double>(kBoxH) / bgr.rows);
+    cv::Mat scaled;
+    cv::resize(bgr, scaled, cv::Size(std::max(1, static_cast<int>(bgr.cols * scale)),
+                                     std::max(1, static_cast<int>(bgr.rows * scale))),
+               0, 0, scale > 1 ? cv::INTER_NEAREST : cv::INTER_AREA);
+    const int x0 = (i % kPerRow) * panel_w + kPad, y0 = (i / kPerRow) * panel_h + kPad;
+    cv::putText(img, stages[i].name, cv::Point(x0, y0 + 18), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    scaled.copyTo(img(cv::Rect(x0, y0 + kLabelH, scaled.cols, scaled.rows)));
+  }
+  return img;
 }
 
 }  // namespace ratvision::eval

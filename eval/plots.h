@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "descriptors/descriptor.h"
 #include "eval/metrics.h"
 #include "matching/match.h"
 
@@ -48,6 +49,11 @@ cv::Rect distanceMatrixRect(int rows, int cols, int max_side = 2000);
 /// minimum (dark) to maximum (bright; +inf too), NaN (not eligible) grey,
 /// with a colour bar.
 cv::Mat3b renderDistanceMatrix(const cv::Mat1f& distances, int max_side = 2000);
+
+/// The intermediate stages of a descriptor side by side, two per row, each
+/// scaled to fit a 400 x 300 box (small images enlarged without smoothing)
+/// under its name.
+cv::Mat3b renderStages(const std::vector<descriptors::Stage>& stages);
 
 /// Writes an image as PNG; throws an output error naming the file.
 void writePng(const cv::Mat& image, const std::filesystem::path& path);

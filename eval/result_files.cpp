@@ -115,6 +115,10 @@ void writeTemplatesCsv(const std::vector<LearningEvent>& events,
                        const std::filesystem::path& path) {
   std::string out = "frame,template,status,error\n";
   for (const LearningEvent& e : events) {
+    if (e.blank()) {
+      out += std::to_string(e.frame) + ",blank,blank," + formatNumber(e.error) + '\n';
+      continue;
+    }
     out += std::to_string(e.frame) + ',' + std::to_string(e.template_id) + ',' +
            (e.is_new ? "new" : "matched") + ',' + formatNumber(e.error) + '\n';
   }
@@ -152,9 +156,14 @@ std::vector<LearningEvent> readTemplatesCsv(const std::filesystem::path& path) {
   while (csv.next(f, 4)) {
     LearningEvent e;
     e.frame = csv.parseIndex(f[0], "frame");
-    e.template_id = csv.parseIndex(f[1], "template");
-    if (f[2] != "new" && f[2] != "matched") {
-      csv.fail("status '" + f[2] + "', expected new or matched");
+    if (f[2] == "blank") {
+      if (f[1] != "blank") csv.fail("template '" + f[1] + "' of a blank frame, expected blank");
+      e.template_id = matching::kBlankTemplate;
+    } else {
+      e.template_id = csv.parseIndex(f[1], "template");
+    }
+    if (f[2] != "new" && f[2] != "matched" && f[2] != "blank") {
+      csv.fail("status '" + f[2] + "', expected new, matched or blank");
     }
     e.is_new = f[2] == "new";
     e.error = csv.parseNumber(f[3], "error");

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
-#include <unistd.h>
 
 #include "common/error.h"
 #include "common/file_io.h"
@@ -117,26 +116,9 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
   return j;
 }
 
-void checkOutputFolder(const fs::path& out, bool force) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec)) throwOutput(out.string() + ": exists and is not a folder");
-  if (!fs::is_empty(out, ec) && !force) {
-    throwOutput(out.string() + ": output folder exists and is not empty (use --force to replace it)");
-  }
-}
-
 void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs::path& out,
                     bool force) {
-  checkOutputFolder(out, force);
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throwOutput(parent.string() + ": cannot create folder: " + ec.message());
-  const fs::path tmp = parent / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) throwOutput(tmp.string() + ": cannot create folder: " + ec.message());
-  try {
+  writeFolderAtomically(out, force, [&](const fs::path& tmp) {
     const auto names = folderNames(result);
     std::vector<Curve> curves;
     bool top_done = false;
@@ -164,13 +146,7 @@ void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs
     }
     writePng(renderPrCurves(curves), tmp / "pr.png");
     writeFileAtomic(tmp / "results.json", resultsJson(result, context).dump(2) + "\n");
-    if (fs::exists(out)) fs::remove_all(out);
-    fs::rename(tmp, out, ec);
-    if (ec) throwOutput(out.string() + ": cannot move the run folder into place: " + ec.message());
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  });
 }
 
 }  // namespace ratvision::eval

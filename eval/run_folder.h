@@ -25,8 +25,4 @@ Json resultsJson(const BenchmarkResult& result, const Json& context);
 void writeRunFolder(const BenchmarkResult& result, const Json& context,
                     const std::filesystem::path& out, bool force);
 
-/// Throws an output error unless `out` is absent, an empty folder, or
-/// `force` is set; called before the run so a long run does not fail late.
-void checkOutputFolder(const std::filesystem::path& out, bool force);
-
 }  // namespace ratvision::eval

@@ -1,12 +1,181 @@
-// Placeholder until the feature store lands.
 #include "matching/feature_store.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/error.h"
+#include "common/options.h"
+#include "matching/feature_matching.h"
+#include "matching/flann_lsh.h"
 
 namespace ratvision::matching {
+namespace {
 
-std::unique_ptr<Store> createFeatureStore(const descriptors::FeatureMatching& /*options*/) {
-  throwConfig("the feature store is not implemented yet");
+const descriptors::FeatureSet& featureSet(const descriptors::DescriptorValue& value) {
+  const auto* f = std::get_if<descriptors::FeatureSet>(&value);
+  if (!f) throwInput("feature store: got a dense descriptor, expected a feature set");
+  return *f;
+}
+
+std::vector<cv::Point2f> points(const descriptors::FeatureSet& set) {
+  std::vector<cv::Point2f> p;
+  p.reserve(set.keypoints.size());
+  for (const cv::KeyPoint& k : set.keypoints) p.push_back(k.pt);
+  return p;
+}
+
+bool lessMatch(const Match& a, const Match& b) { return a.error < b.error || (a.error == b.error && a.id < b.id); }
+
+}  // namespace
+
+void checkFeatureMatching(const descriptors::FeatureMatching& o, const std::string& where) {
+  if (!(o.ratio > 0.0 && o.ratio <= 1.0))
+    throwConfig(where + ": key 'ratio' = " + Json(o.ratio).dump() + " is out of range (0, 1] (1 = no ratio test)");
+  if (o.ratio >= 1.0 && !o.mutual)
+    throwConfig(where + ": keys 'ratio' = 1 and 'mutual' = false leave no match test; set ratio in (0, 1) or mutual");
+  if (o.index != "lsh" && o.index != "brute_force")
+    throwConfig(where + ": key 'index' = '" + o.index + "' is not one of: lsh, brute_force");
+  checkRange(where, "max_hamming", o.max_hamming, 0, 256);
+  checkRange(where, "lsh_tables", o.lsh_tables, 1, 64);
+  checkRange(where, "lsh_key_bits", o.lsh_key_bits, 1, 32);
+  checkRange(where, "lsh_multi_probe", o.lsh_multi_probe, 0, 3);
+  checkRange(where, "lsh_neighbours", o.lsh_neighbours, 1, 256);
+  checkRange(where, "candidates", o.candidates, 1, 100000);
+  checkRange(where, "ransac_threshold", o.ransac_threshold, 1e-3, 1e3);
+}
+
+FeatureStore::FeatureStore(const descriptors::FeatureMatching& options) : options_(options) {
+  checkFeatureMatching(options_, "feature store");
+  // FLANN keeps pointers into each template's own buffer, so templates are
+  // separate allocations rather than one growing (moving) block. FLANN's
+  // addPoints rebuilding on each doubling of the size: measured faster to
+  // fill than adding every point to the tables one by one
+  // (docs/descriptors-orb.md).
+  lsh_ = std::make_unique<FlannLsh>(
+      LshParams{options_.lsh_tables, options_.lsh_key_bits, options_.lsh_multi_probe, 2.0}, 32);
+}
+
+FeatureStore::~FeatureStore() = default;
+
+uint32_t FeatureStore::add(const descriptors::DescriptorValue& value) { return add(featureSet(value)); }
+
+uint32_t FeatureStore::add(const descriptors::FeatureSet& set) {
+  if (!set.descriptors.empty() && (set.descriptors.type() != CV_8UC1 || set.descriptors.cols != 32))
+    throwInput("feature store: descriptors must be N x 32 CV_8U");
+  const auto id = static_cast<uint32_t>(templates_.size());
+  Template t;
+  t.descriptors = set.descriptors.empty() ? cv::Mat(0, 32, CV_8UC1) : set.descriptors.clone();
+  t.points = points(set);
+  const auto n = static_cast<size_t>(t.descriptors.rows);
+  if (options_.index == "lsh" && n > 0) lsh_->add(t.descriptors.ptr<uint8_t>(), n);
+  feature_template_.insert(feature_template_.end(), n, id);
+  templates_.push_back(std::move(t));
+  return id;
+}
+
+size_t FeatureStore::countMatches(const descriptors::FeatureSet& query, uint32_t id) const {
+  return matchFeatures(query.descriptors, templates_.at(id).descriptors, options_).size();
+}
+
+double FeatureStore::distance(const descriptors::FeatureSet& query, uint32_t id) const {
+  return featureDistance(countMatches(query, id), static_cast<size_t>(query.descriptors.rows),
+                         static_cast<size_t>(templates_.at(id).descriptors.rows));
+}
+
+std::vector<Match> FeatureStore::finish(const descriptors::FeatureSet& query, std::vector<Match> scored,
+                                        uint32_t end, size_t k, std::vector<Match>* all) const {
+  if (options_.geometric_check) {
+    std::vector<Match> ranked = selectBest(scored, static_cast<size_t>(options_.candidates));
+    const std::vector<cv::Point2f> qp = points(query);
+    for (Match& s : scored) {
+      const bool checked =
+          std::any_of(ranked.begin(), ranked.end(), [&](const Match& r) { return r.id == s.id; });
+      if (!checked || s.error >= 1.0) {
+        s.error = 1.0;
+        continue;
+      }
+      const Template& t = templates_[s.id];
+      const auto matches = matchFeatures(query.descriptors, t.descriptors, options_);
+      s.error = featureDistance(geometricInliers(qp, t.points, matches, options_.ransac_threshold),
+                                static_cast<size_t>(query.descriptors.rows), static_cast<size_t>(t.descriptors.rows));
+    }
+  }
+  std::sort(scored.begin(), scored.end(), [](const Match& a, const Match& b) { return a.id < b.id; });
+  std::vector<Match> top = selectBest(scored, k);
+  // Pad with the lowest unscored ids at the worst distance (only LSH leaves
+  // templates unscored).
+  const size_t want = std::min<size_t>(k, end);
+  for (uint32_t id = 0, s = 0; id < end && top.size() < want; ++id) {
+    while (s < scored.size() && scored[s].id < id) ++s;
+    if (s < scored.size() && scored[s].id == id) continue;
+    top.push_back({id, 1.0, 0});
+  }
+  std::sort(top.begin(), top.end(), lessMatch);
+  if (all) *all = std::move(scored);
+  return top;
+}
+
+std::vector<Match> FeatureStore::bestBruteForce(const descriptors::FeatureSet& query, uint32_t end, size_t k,
+                                                std::vector<Match>* all) const {
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(templates_.size()));
+  std::vector<Match> scored(end);
+  for (uint32_t id = 0; id < end; ++id) scored[id] = {id, distance(query, id), 0};
+  return finish(query, std::move(scored), end, k, all);
+}
+
+std::vector<uint32_t> FeatureStore::voteCandidates(const descriptors::FeatureSet& query, uint32_t end,
+                                                   size_t count) const {
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(templates_.size()));
+  if (query.descriptors.empty() || end == 0 || lsh_->size() == 0) return {};
+  if (query.descriptors.type() != CV_8UC1 || query.descriptors.cols != 32 || !query.descriptors.isContinuous())
+    throwInput("feature store: query descriptors must be continuous N x 32 CV_8U");
+  std::vector<std::vector<size_t>> ids;
+  std::vector<std::vector<unsigned int>> dists;
+  lsh_->knn(query.descriptors.ptr<uint8_t>(), static_cast<size_t>(query.descriptors.rows),
+            static_cast<size_t>(options_.lsh_neighbours), ids, dists);
+  std::vector<uint32_t> votes(end, 0), last_voter(end, UINT32_MAX), voted;
+  for (size_t q = 0; q < ids.size(); ++q) {
+    for (size_t r = 0; r < ids[q].size(); ++r) {
+      if (static_cast<int>(dists[q][r]) > options_.max_hamming) break;  // nearest first: the rest are further
+      const uint32_t t = feature_template_[ids[q][r]];
+      if (t >= end || last_voter[t] == q) continue;  // ineligible, or this feature already voted for t
+      last_voter[t] = static_cast<uint32_t>(q);
+      if (votes[t]++ == 0) voted.push_back(t);
+    }
+  }
+  count = std::min(count, voted.size());
+  std::partial_sort(voted.begin(), voted.begin() + static_cast<std::ptrdiff_t>(count), voted.end(),
+                    [&](uint32_t a, uint32_t b) { return votes[a] > votes[b] || (votes[a] == votes[b] && a < b); });
+  voted.resize(count);
+  return voted;
+}
+
+std::vector<Match> FeatureStore::bestLsh(const descriptors::FeatureSet& query, uint32_t end, size_t k,
+                                         std::vector<Match>* all) const {
+  if (options_.index != "lsh") throwConfig("feature store: bestLsh() needs index 'lsh'");
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(templates_.size()));
+  const size_t count = std::max<size_t>(static_cast<size_t>(options_.candidates), k);
+  std::vector<Match> scored;
+  for (uint32_t id : voteCandidates(query, end, count)) scored.push_back({id, distance(query, id), 0});
+  return finish(query, std::move(scored), end, k, all);
+}
+
+std::vector<Match> FeatureStore::best(const descriptors::DescriptorValue& query, uint32_t end, size_t k,
+                                      std::vector<Match>* all) const {
+  const descriptors::FeatureSet& q = featureSet(query);
+  return options_.index == "lsh" ? bestLsh(q, end, k, all) : bestBruteForce(q, end, k, all);
+}
+
+std::optional<Match> FeatureStore::bestForLearning(const descriptors::DescriptorValue& query,
+                                                   double /*threshold*/) const {
+  if (templates_.empty()) return std::nullopt;
+  const std::vector<Match> top = best(query, static_cast<uint32_t>(templates_.size()), 1);
+  if (top.empty()) return std::nullopt;
+  return top.front();
+}
+
+std::unique_ptr<Store> createFeatureStore(const descriptors::FeatureMatching& options) {
+  return std::make_unique<FeatureStore>(options);
 }
 
 }  // namespace ratvision::matching

@@ -259,6 +259,35 @@ TEST(Cli, RefusesANonEmptyOutputFolderUnlessForced) {
   EXPECT_FALSE(fs::exists(out / "keep.txt"));
 }
 
+TEST(Cli, DescribeWritesTheDescriptorAndItsStages) {
+  const fs::path out = fresh("describe");
+  const fs::path image = smallWorld() / "frame_000010.png";
+  Result r = run("describe " + image.string() + " --preset openratslam_newcollege --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = Json::parse(slurp(out / "descriptor.json"));
+  EXPECT_EQ(j["descriptor"], "intensity_profile");
+  EXPECT_EQ(j["preset"], "openratslam_newcollege");
+  EXPECT_EQ(j["options"]["vt_patch_normalisation"], 2);
+  EXPECT_EQ(j["value"]["shape"], Json::array({10, 60}));
+  ASSERT_EQ(j["value"]["values"].size(), 600u);
+  for (const auto& v : j["value"]["values"]) {
+    EXPECT_GE(v.get<double>(), 0.0);
+    EXPECT_LE(v.get<double>(), 1.0);
+  }
+  const cv::Mat stages = cv::imread((out / "stages.png").string());
+  EXPECT_GT(stages.cols, 400);
+  EXPECT_GE(j["stages"].size(), 2u);
+  // A bad image and a bad descriptor name fail with one line, and nothing is written.
+  const fs::path bad = fresh("describe_bad");
+  r = run("describe /nonexistent.png --descriptor intensity_profile --out " + bad.string());
+  EXPECT_EQ(r.status, 4);
+  EXPECT_NE(r.err.find("/nonexistent.png: cannot read image"), std::string::npos);
+  r = run("describe " + image.string() + " --descriptor sift --out " + bad.string());
+  EXPECT_EQ(r.status, 3);
+  EXPECT_EQ(lines(r.err), 1u);
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST(Cli, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run("bench --no-such-flag").status, 2);
   EXPECT_EQ(run("").status, 2);

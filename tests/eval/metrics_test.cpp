@@ -273,6 +273,22 @@ TEST(EvaluateLearning, NoClaimsGivesZeroPrecision) {
   EXPECT_EQ(m.templates, 3u);
 }
 
+TEST(EvaluateLearning, BlankFramesNeverClaimButCanBeMissed) {
+  // gap 1: frame 3 revisits frame 0 and would match its template, but is
+  // blank; frame 4 revisits frame 1 and matches it.
+  GroundTruth gt(5, 5);
+  gt.add(3, 0);
+  gt.add(4, 1);
+  const std::vector<LearningEvent> events = {ev(0, 0, true), ev(1, 1, true), ev(2, 2, true),
+                                             ev(3, matching::kBlankTemplate, false), ev(4, 1, false)};
+  const LearningMetrics m = evaluateLearning(events, gt, 1);
+  EXPECT_EQ(m.expected, 2u);
+  EXPECT_EQ(m.tp, 1u);
+  EXPECT_EQ(m.fp, 0u);
+  EXPECT_EQ(m.fn, 1u);
+  EXPECT_EQ(m.templates, 3u);  // the reserved blank template is not a learnt one
+}
+
 TEST(EvaluateLearning, RejectsBadEvents) {
   GroundTruth gt(4, 4);
   auto throwsInput = [&](const std::vector<LearningEvent>& events) {

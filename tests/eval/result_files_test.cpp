@@ -70,12 +70,13 @@ TEST(ResultFiles, PrRoundTrip) {
 
 TEST(ResultFiles, TemplatesRoundTripWithInfinity) {
   const std::vector<LearningEvent> events = {
-      {0, 0, true, INFINITY}, {1, 0, false, kAwkward[1]}, {2, 1, true, kAwkward[3]}};
+      {0, 0, true, INFINITY}, {1, 0, false, kAwkward[1]}, {2, 1, true, kAwkward[3]},
+      {3, matching::kBlankTemplate, false, INFINITY}};
   const fs::path path = outDir() / "templates.csv";
   writeTemplatesCsv(events, path);
   EXPECT_EQ(readTextFile(path),
             "frame,template,status,error\n0,0,new,inf\n1,0,matched," + formatNumber(kAwkward[1]) +
-                "\n2,1,new," + formatNumber(kAwkward[3]) + "\n");
+                "\n2,1,new," + formatNumber(kAwkward[3]) + "\n3,blank,blank,inf\n");
   const auto back = readTemplatesCsv(path);
   ASSERT_EQ(back.size(), events.size());
   for (size_t i = 0; i < events.size(); ++i) {
