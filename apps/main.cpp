@@ -1,6 +1,4 @@
 // The `ratvision` command line: parses arguments and calls the modules.
-#include <malloc.h>
-
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -9,6 +7,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/commands.h"
+#include "common/allocator.h"
 #include "common/error.h"
 
 int main(int argc, char** argv) {
@@ -17,12 +16,7 @@ int main(int argc, char** argv) {
   // thread pool only adds synchronisation (it made the FT profile 9x
   // slower), and single-core timings are what docs/performance.md reports.
   cv::setNumThreads(1);
-  // Each frame allocates and frees image buffers of about 1 MB. With glibc's
-  // defaults these are mmapped and returned to the kernel every time, and
-  // the page faults cost more than the descriptors (the FT profile went
-  // from 0.9 to 8 ms per frame). Keep them in the heap instead.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  keepLargeBuffersInHeap();
   CLI::App app{"RatVision: loop-closure benchmarks for RatSLAM-style visual front ends"};
   app.require_subcommand(1);
   apps::BenchArgs bench;

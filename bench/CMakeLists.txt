@@ -8,9 +8,7 @@ endfunction()
 
 ratvision_add_bench(bench_store ratvision::matching)
 ratvision_add_bench(bench_synth ratvision::datasets)
-# Descriptor benchmarks, each present once its descriptor lands.
-foreach(name bench_orb bench_descriptors)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-    ratvision_add_bench(${name} ratvision::eval)
-  endif()
-endforeach()
+ratvision_add_bench(bench_descriptors ratvision::descriptors ratvision::datasets)
+ratvision_add_bench(bench_ft ratvision::descriptors)
+ratvision_add_bench(bench_gabor ratvision::descriptors)
+ratvision_add_bench(bench_orb ratvision::eval)

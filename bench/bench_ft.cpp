@@ -1,9 +1,6 @@
-// FT saliency profile, one 640x480 BGR frame, one core. Not registered in
-// CMake; build by hand (docs/descriptors-ft.md):
-//   g++ -O2 -std=c++20 -I. -isystem /usr/include/opencv4 bench/bench_ft.cpp \
-//     build-ft/descriptors/libratvision_descriptors.a build-ft/common/libratvision_common.a \
-//     -lopencv_imgproc -lopencv_core -lbenchmark_main -lbenchmark -lpthread -o /tmp/bench_ft
-//   taskset -c 1 /tmp/bench_ft
+// FT saliency profile variants on one 640x480 BGR frame, one core, by
+// saliency resolution (the width cap saliency_max_width is lifted so the
+// scale argument alone sets it). Run: taskset -c 1 build/bench/bench_ft
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -11,6 +8,11 @@
 #include <opencv2/core.hpp>
 
 #include "descriptors/ft_profile.h"
+
+#include "common/allocator.h"
+
+// As the command line runs (common/allocator.h).
+static const bool kHeapKept = (ratvision::keepLargeBuffersInHeap(), true);
 
 namespace {
 
@@ -43,6 +45,7 @@ FtProfileOptions options(double scale, const char* band = "mean", const char* sp
   o.profile.template_y_size = 1;
   o.profile.vt_normalisation = 0;
   o.saliency_scale = scale;
+  o.saliency_max_width = 0;
   o.saliency_band = band;
   o.smooth_space = space;
   return o;

@@ -1,9 +1,5 @@
-// Gabor complex-cell grid timing (not registered in CMake). Build by hand
-// against a build's static libraries, e.g.
-//   g++ -O2 -std=c++20 -I/work/main -isystem /usr/include/opencv4 bench/bench_gabor.cpp \
-//     build-gabor/descriptors/libratvision_descriptors.a build-gabor/common/libratvision_common.a \
-//     -lopencv_imgproc -lopencv_core -lbenchmark_main -lbenchmark -lpthread -o /tmp/bench_gabor
-//   taskset -c 1 /tmp/bench_gabor
+// Gabor complex-cell grid timing by stage, one core.
+// Run: taskset -c 1 build/bench/bench_gabor
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -11,6 +7,11 @@
 
 #include "descriptors/gabor_grid.h"
 #include "descriptors/preprocess.h"
+
+#include "common/allocator.h"
+
+// As the command line runs (common/allocator.h).
+static const bool kHeapKept = (ratvision::keepLargeBuffersInHeap(), true);
 
 namespace {
 

@@ -32,6 +32,11 @@
 #include "matching/feature_store.h"
 #include "matching/flann_lsh.h"
 
+#include "common/allocator.h"
+
+// As the command line runs (common/allocator.h).
+static const bool kHeapKept = (ratvision::keepLargeBuffersInHeap(), true);
+
 namespace {
 using namespace ratvision;
 namespace fs = std::filesystem;

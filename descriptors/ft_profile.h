@@ -21,7 +21,7 @@ struct FtProfileOptions {
   double dog_sigma_1 = 1.0;            // "dog": high-cut (w_hc) Gaussian sigma, pixels of the input image
   double dog_sigma_2 = 8.0;            // "dog": low-cut (w_lc) Gaussian sigma, pixels of the input image; > dog_sigma_1
   double saliency_scale = 1.0;         // saliency map resolution relative to the crop, (0, 1]
-  int saliency_max_width = 320;        // and at most this wide (aspect kept), pixels; 0 = no limit
+  int saliency_max_width = 0;          // and at most this wide (aspect kept), pixels; 0 = no limit
   std::string saliency_normalisation = "lab";  // cell scaling: "lab" (S / saliency_lab_scale, clipped to 1) or "max" (S / map maximum)
   double saliency_lab_scale = 100.0;   // "lab": saliency (Lab units, Delta E 1976) that maps to cell value 1
 
