@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <ctime>
 #include <numbers>
+#include <thread>
 
 #include <opencv2/core/version.hpp>
 
@@ -69,6 +70,8 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));
+  c->add_option("--threads", a.threads, "Retrieval/learning tasks run in parallel (0 = one per core)")
+      ->capture_default_str();
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
   c->add_flag("--force", a.force, "Replace a non-empty run folder");
   c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
@@ -168,6 +171,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   options.top_k = a.top_k;
   options.store_path = matching::parseStorePath(a.store);
   options.skip_bad_frames = a.skip_bad_frames;
+  options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
 
   if (!a.quiet) {
     std::fprintf(stderr, "ratvision bench: %zu + %zu frames, min gap %zu frames, %zu ground-truth pairs, store %s\n",
@@ -185,6 +189,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
                   {"software", softwareJson()},
                   {"dataset", dataset},
                   {"config", {{"min_gap", a.min_gap}, {"top_k", a.top_k}, {"store", a.store},
+                              {"threads", options.threads},
                               {"skip_bad_frames", a.skip_bad_frames}}},
                   {"total_seconds", seconds}};
   std::fputs(eval::formatTable(result).c_str(), stdout);

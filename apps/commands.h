@@ -16,6 +16,7 @@ struct BenchArgs {
   std::string config, synth_config;
   size_t min_gap = 50;
   size_t top_k = 10;
+  size_t threads = 0;  // 0 = one per core
   std::string store = "fast";
   std::string out;
   bool all_presets = false;

@@ -1,6 +1,10 @@
 #include "eval/benchmark.h"
 
 #include <algorithm>
+#include <atomic>
+#include <future>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -161,15 +165,41 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
 
   const datasets::GroundTruth learning_gt =
       posing.twoTraversals() ? posing.gt->asOneSequence() : *posing.gt;
+  // Retrieval and learning of every run are independent tasks (each has
+  // its own store): worker threads take the next task when they finish one.
+  std::mutex progress_mutex;
+  const ProgressFn locked_progress = [&](const std::string& stage, size_t done, size_t total) {
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(stage, done, total);
+  };
+  std::vector<std::atomic<int>> tasks_left(runs.size());
+  for (auto& t : tasks_left) t = 2;
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t task = next++; task < 2 * runs.size(); task = next++) {
+      const size_t i = task / 2;
+      DescriptorResult& out = result.runs[i];
+      if (!out.skipped.empty()) continue;
+      if (task % 2 == 0) {
+        runRetrieval(runs[i], out, posing, options, locked_progress);
+      } else {
+        runLearning(runs[i], out, options, learning_gt, posing.min_gap, locked_progress);
+      }
+      if (--tasks_left[i] == 0) runs[i].values.clear();  // free the descriptors once both are done
+    }
+  };
   for (size_t i = 0; i < runs.size(); ++i) {
     DescriptorResult& out = result.runs[i];
     if (!out.skipped.empty()) continue;
     out.timings.describe_ms_per_frame = runs[i].describe_ms / static_cast<double>(runs[i].described);
-    runRetrieval(runs[i], out, posing, options, progress);
-    runLearning(runs[i], out, options, learning_gt, posing.min_gap, progress);
     out.blank_frames = static_cast<size_t>(std::count(runs[i].blank.begin(), runs[i].blank.end(), true));
-    runs[i].values.clear();  // free the descriptors before the next run
   }
+  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, 2 * runs.size()));
+  std::vector<std::future<void>> workers;
+  for (size_t t = 1; t < n_threads; ++t) workers.push_back(std::async(std::launch::async, worker));
+  worker();
+  for (auto& w : workers) w.get();  // rethrows a worker's error
   if (progress) progress("done", 1, 1);
   return result;
 }

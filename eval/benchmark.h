@@ -50,6 +50,7 @@ struct BenchmarkOptions {
   matching::StorePath store_path = matching::StorePath::kFast;
   bool skip_bad_frames = false;       // skip undecodable frames instead of failing
   size_t max_matrix_frames = 4000;    // keep the distance matrix up to this many queries x refs
+  size_t threads = 1;                 // retrieval and learning tasks run in parallel (each on one thread)
 };
 
 struct Timings {
