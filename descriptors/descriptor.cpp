@@ -43,6 +43,23 @@ std::unique_ptr<Descriptor> Descriptor::create(const std::string& name, const Js
   throwConfig("unknown descriptor '" + name + "'; valid descriptors: " + list);
 }
 
+void FeatureMatching::check(const std::string& where) const {
+  const FeatureMatching& o = *this;
+  if (!(o.ratio > 0.0 && o.ratio <= 1.0))
+    throwConfig(where + ": key 'ratio' = " + Json(o.ratio).dump() + " is out of range (0, 1] (1 = no ratio test)");
+  if (o.ratio >= 1.0 && !o.mutual)
+    throwConfig(where + ": keys 'ratio' = 1 and 'mutual' = false leave no match test; set ratio in (0, 1) or mutual");
+  if (o.index != "lsh" && o.index != "brute_force")
+    throwConfig(where + ": key 'index' = '" + o.index + "' is not one of: lsh, brute_force");
+  checkRange(where, "max_hamming", o.max_hamming, 0, 256);
+  checkRange(where, "lsh_tables", o.lsh_tables, 1, 64);
+  checkRange(where, "lsh_key_bits", o.lsh_key_bits, 1, 32);
+  checkRange(where, "lsh_multi_probe", o.lsh_multi_probe, 0, 3);
+  checkRange(where, "lsh_neighbours", o.lsh_neighbours, 1, 256);
+  checkRange(where, "candidates", o.candidates, 1, 100000);
+  checkRange(where, "ransac_threshold", o.ransac_threshold, 1e-3, 1e3);
+}
+
 Json valueToJson(const DescriptorValue& value) {
   if (const auto* d = std::get_if<DenseDescriptor>(&value)) {
     return {{"type", "dense"}, {"shape", {d->rows, d->cols}}, {"values", d->values}};

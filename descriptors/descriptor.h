@@ -55,6 +55,8 @@ struct FeatureMatching {
   int candidates = 10;          // templates re-scored exactly after LSH voting
   bool geometric_check = false; // RANSAC fundamental-matrix inliers on the candidates
   double ransac_threshold = 3.0;  // pixels
+  /// Throws a config error naming the key and its valid range.
+  void check(const std::string& where) const;
 };
 
 /// How a descriptor wants to be compared (as OpenCV's defaultNorm()).

@@ -37,21 +37,7 @@ void OrbOptions::check(const std::string& where) const {
   checkRange(where, "patch_size", patch_size, 2, 255);
   checkRange(where, "upscale", upscale, 1.0, 16.0);
   checkRange(where, "match_threshold", match_threshold, 0.0, 1.0);
-  // The same ranges as matching::checkFeatureMatching (descriptors cannot
-  // call matching), named after the ORB keys.
-  if (!(ratio > 0.0 && ratio <= 1.0))
-    throwConfig(where + ": key 'ratio' = " + Json(ratio).dump() + " is out of range (0, 1] (1 = no ratio test)");
-  if (ratio >= 1.0 && !mutual)
-    throwConfig(where + ": keys 'ratio' = 1 and 'mutual' = false leave no match test; set ratio in (0, 1) or mutual");
-  if (index != "lsh" && index != "brute_force")
-    throwConfig(where + ": key 'index' = '" + index + "' is not one of: lsh, brute_force");
-  checkRange(where, "max_hamming", max_hamming, 0, 256);
-  checkRange(where, "lsh_tables", lsh_tables, 1, 64);
-  checkRange(where, "lsh_key_bits", lsh_key_bits, 1, 32);
-  checkRange(where, "lsh_multi_probe", lsh_multi_probe, 0, 3);
-  checkRange(where, "lsh_neighbours", lsh_neighbours, 1, 256);
-  checkRange(where, "candidates", candidates, 1, 100000);
-  checkRange(where, "ransac_threshold", ransac_threshold, 1e-3, 1e3);
+  comparison().check(where);  // the matching keys, named as in the ORB options
 }
 
 FeatureMatching OrbOptions::comparison() const {

@@ -28,24 +28,8 @@ bool lessMatch(const Match& a, const Match& b) { return a.error < b.error || (a.
 
 }  // namespace
 
-void checkFeatureMatching(const descriptors::FeatureMatching& o, const std::string& where) {
-  if (!(o.ratio > 0.0 && o.ratio <= 1.0))
-    throwConfig(where + ": key 'ratio' = " + Json(o.ratio).dump() + " is out of range (0, 1] (1 = no ratio test)");
-  if (o.ratio >= 1.0 && !o.mutual)
-    throwConfig(where + ": keys 'ratio' = 1 and 'mutual' = false leave no match test; set ratio in (0, 1) or mutual");
-  if (o.index != "lsh" && o.index != "brute_force")
-    throwConfig(where + ": key 'index' = '" + o.index + "' is not one of: lsh, brute_force");
-  checkRange(where, "max_hamming", o.max_hamming, 0, 256);
-  checkRange(where, "lsh_tables", o.lsh_tables, 1, 64);
-  checkRange(where, "lsh_key_bits", o.lsh_key_bits, 1, 32);
-  checkRange(where, "lsh_multi_probe", o.lsh_multi_probe, 0, 3);
-  checkRange(where, "lsh_neighbours", o.lsh_neighbours, 1, 256);
-  checkRange(where, "candidates", o.candidates, 1, 100000);
-  checkRange(where, "ransac_threshold", o.ransac_threshold, 1e-3, 1e3);
-}
-
 FeatureStore::FeatureStore(const descriptors::FeatureMatching& options) : options_(options) {
-  checkFeatureMatching(options_, "feature store");
+  options_.check("feature store");
   // FLANN keeps pointers into each template's own buffer, so templates are
   // separate allocations rather than one growing (moving) block. FLANN's
   // addPoints rebuilding on each doubling of the size: measured faster to

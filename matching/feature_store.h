@@ -15,9 +15,6 @@ namespace ratvision::matching {
 
 class FlannLsh;
 
-/// Rejects feature-matching options out of range, naming the key and its
-/// valid range (`where` prefixes the message).
-void checkFeatureMatching(const descriptors::FeatureMatching& options, const std::string& where);
 
 /// Templates of binary features (ORB), compared by counting accepted Hamming
 /// matches (matching/feature_matching.h); the error of a match is the
