@@ -146,7 +146,8 @@ LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
                                  const datasets::GroundTruth& gt, size_t min_gap) {
   // Frames ascend; a frame may be missing (skipped as undecodable), and a
   // missing frame is neither expected nor assigned to any template.
-  const size_t n = events.empty() ? 0 : events.back().frame + size_t{1};
+  size_t n = 0;  // frames 0..n-1 (the largest frame, even if out of order)
+  for (const LearningEvent& e : events) n = std::max(n, e.frame + size_t{1});
   if (gt.numQueries() < n || gt.numRefs() < n) {
     throwInput("learning evaluation: " + std::to_string(n) +
                " frames but the ground truth covers " + std::to_string(gt.numQueries()) +
