@@ -108,7 +108,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     datasets::SyntheticWorld world(so);
     const double radius = a.gt_radius < 0 ? 0.5 : a.gt_radius;
     gt = datasets::revisitsFromPoses(world.poses(), radius, a.min_gap, headingTolerance(a.gt_heading_deg));
-    ref = datasets::openSynthetic(so);
+    ref = datasets::openSynthetic(std::move(world));
     dataset = {{"posing", "one_sequence"},
                {"source", "synthetic"},
                {"synthetic", optionsToJson(so)},
@@ -149,9 +149,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true});
     if (a.all_presets) {
       const cv::Size size = ref->frame(0).size();
-      const auto available = descriptors::Descriptor::names();
       for (const auto& p : descriptors::builtinPresets()) {
-        if (std::find(available.begin(), available.end(), p.descriptor) == available.end()) continue;
         try {
           descriptors::Descriptor::create(p.descriptor, p.options)->checkImageSize(size);
           specs.push_back(specOf(p));

@@ -364,7 +364,7 @@ std::string frameStem(size_t i) {
 
 class SyntheticSequence : public Sequence {
  public:
-  explicit SyntheticSequence(const SynthOptions& options) : world_(options) {}
+  explicit SyntheticSequence(SyntheticWorld world) : world_(std::move(world)) {}
   size_t size() const override { return world_.size(); }
   cv::Mat frame(size_t i) override { return world_.render(i); }
   std::string frameName(size_t i) const override { return frameStem(i); }
@@ -379,7 +379,11 @@ class SyntheticSequence : public Sequence {
 }  // namespace
 
 std::unique_ptr<Sequence> openSynthetic(const SynthOptions& options) {
-  return std::make_unique<SyntheticSequence>(options);
+  return openSynthetic(SyntheticWorld(options));
+}
+
+std::unique_ptr<Sequence> openSynthetic(SyntheticWorld world) {
+  return std::make_unique<SyntheticSequence>(std::move(world));
 }
 
 void writeSyntheticDataset(const SyntheticWorld& world, const std::filesystem::path& dir) {

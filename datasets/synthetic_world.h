@@ -111,6 +111,8 @@ class SyntheticWorld {
 
 /// The synthetic world as a Sequence; frames are rendered when asked for.
 std::unique_ptr<Sequence> openSynthetic(const SynthOptions& options);
+/// The same for a world already built (its poses read first, say).
+std::unique_ptr<Sequence> openSynthetic(SyntheticWorld world);
 
 /// Writes every frame as frame_000000.png ... and poses.csv (header
 /// frame,x,y,theta) into dir, which must exist (else an output error).

@@ -12,13 +12,12 @@ namespace {
 struct Entry {
   const char* name;
   std::unique_ptr<Descriptor> (*create)(const Json&);
-  bool ready;  // listed by names() (a descriptor still being written is not)
 };
 constexpr Entry kDescriptors[] = {
-    {"intensity_profile", createIntensityProfile, true},
-    {"ft_profile", createFtProfile, true},
-    {"gabor_grid", createGaborGrid, true},
-    {"orb", createOrb, true},
+    {"intensity_profile", createIntensityProfile},
+    {"ft_profile", createFtProfile},
+    {"gabor_grid", createGaborGrid},
+    {"orb", createOrb},
 };
 
 }  // namespace
@@ -30,8 +29,7 @@ std::unique_ptr<Descriptor> createIntensityProfile(const Json& options) {
 
 std::vector<std::string> Descriptor::names() {
   std::vector<std::string> out;
-  for (const auto& e : kDescriptors)
-    if (e.ready) out.emplace_back(e.name);
+  for (const auto& e : kDescriptors) out.emplace_back(e.name);
   return out;
 }
 

@@ -173,18 +173,22 @@ std::vector<Match> TemplateStore::best(const PreparedQuery& q, uint32_t end, siz
 }
 
 std::optional<Match> TemplateStore::bestGated(const PreparedQuery& q, double threshold) const {
+  auto gated = [&](uint32_t id) {
+    return cmp_.mean_gate && std::abs(q.mean - means_[id]) > threshold + kMeanGateEpsilon;
+  };
   std::optional<Match> best;
+  if (path_ == StorePath::kFast) {
+    // One SIMD batch over the whole store is cheaper than a call per
+    // template; the gated-out errors are simply not considered.
+    for (const Match& m : compareAll(q, static_cast<uint32_t>(size()))) {
+      if (!gated(m.id) && (!best || m.error < best->error)) best = m;
+    }
+    return best;
+  }
   double min_sum = std::numeric_limits<double>::infinity();
   int min_offset = 0;
   for (uint32_t id = 0; id < size(); ++id) {
-    if (cmp_.mean_gate && std::abs(q.mean - means_[id]) > threshold + kMeanGateEpsilon) continue;
-    if (path_ == StorePath::kExact) {
-      if (compareExactSum(q, id, min_sum, min_offset)) best = exactMatch(id, min_sum, min_offset);
-    } else {
-      Match m;
-      compareFast(q, id, id + 1, &m);
-      if (!best || m.error < best->error) best = m;
-    }
+    if (!gated(id) && compareExactSum(q, id, min_sum, min_offset)) best = exactMatch(id, min_sum, min_offset);
   }
   return best;
 }
