@@ -12,6 +12,7 @@
 #include "apps/progress.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/output_folder.h"
 #include "datasets/synthetic_world.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"

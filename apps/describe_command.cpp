@@ -6,6 +6,7 @@
 #include "apps/commands.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/output_folder.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
 #include "eval/plots.h"

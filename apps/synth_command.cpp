@@ -5,6 +5,7 @@
 #include "apps/commands.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/output_folder.h"
 #include "datasets/ground_truth.h"
 #include "datasets/synthetic_world.h"
 #include "descriptors/presets.h"

@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/output_folder.h"
 #include "eval/plots.h"
 #include "eval/result_files.h"
 
