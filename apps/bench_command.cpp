@@ -9,6 +9,7 @@
 #include <opencv2/core/version.hpp>
 
 #include "apps/commands.h"
+#include "apps/console.h"
 #include "apps/progress.h"
 #include "common/error.h"
 #include "common/file_io.h"
@@ -58,21 +59,29 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_option("--video", a.video, "One sequence from a video file");
   c->add_option("--gt", a.gt, "Ground-truth match list CSV query,ref[,hard] (0-based)");
   c->add_option("--gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
-  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)");
+  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
+      ->check(positiveNumber(1e6));
   c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(headingDegrees());
   c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
   c->add_flag("--all-presets", a.all_presets,
               "Run every descriptor's defaults and every preset that fits the images");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
   c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
-  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")->capture_default_str();
-  c->add_option("--k", a.top_k, "Matches kept per query")->capture_default_str()->check(CLI::PositiveNumber);
+  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
+      ->capture_default_str()
+      ->check(integerIn(0, kMaxFrames));
+  c->add_option("--k", a.top_k, "Matches kept per query")->capture_default_str()->check(integerIn(1, 1000));
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));
   c->add_option("--threads", a.threads, "Retrieval/learning tasks run in parallel (0 = one per core)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(integerIn(0, 256));
+  c->add_option("--max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
+      ->capture_default_str()
+      ->check(integerIn(1, kMaxPixelsLimit));
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
   c->add_flag("--force", a.force, "Replace a non-empty run folder");
   c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
@@ -94,8 +103,10 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     throwConfig("--gt needs data: --ref/--query, --images or --video");
   if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
 
-  const std::string out = a.out.empty() ? "runs/" + timestamp("%Y%m%d-%H%M%S") : a.out;
-  checkOutputFolder(out, a.force);
+  // The output folder first: a location that cannot be written fails now,
+  // not after the benchmark.
+  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench")
+                                   : OutputFolder(a.out, a.force, "bench");
 
   // The data and its ground truth.
   std::unique_ptr<datasets::Sequence> ref, query;
@@ -140,6 +151,10 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     dataset["source"] = ref->source();
   }
   dataset["ground_truth"]["pairs"] = gt.numPairs();
+  if (gt.numPairs() == 0) {
+    throwInput("the ground truth has no pair reachable with min gap " + std::to_string(a.min_gap) +
+               " frames (a smaller --min-gap or a larger --gt-radius finds revisits)");
+  }
 
   // The descriptor runs.
   std::vector<eval::DescriptorSpec> specs;
@@ -173,7 +188,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
 
   if (!a.quiet) {
-    std::fprintf(stderr, "ratvision bench: %zu + %zu frames, min gap %zu frames, %zu ground-truth pairs, store %s\n",
+    std::fprintf(userErr(), "ratvision bench: %zu + %zu frames, min gap %zu frames, %zu ground-truth pairs, store %s\n",
                  ref->size(), query ? query->size() : size_t{0}, a.min_gap, gt.numPairs(), a.store.c_str());
   }
   Progress progress(a.quiet);
@@ -192,10 +207,11 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
                               {"skip_bad_frames", a.skip_bad_frames}}},
                   {"total_seconds", seconds}};
   std::fputs(eval::formatTable(result).c_str(), stdout);
-  eval::writeRunFolder(result, context, out, a.force);
+  eval::writeRunFolder(result, context, out.path());
+  out.commit();
   if (!result.bad_frames.empty() && !a.quiet)
-    std::fprintf(stderr, "skipped %zu undecodable frames (listed in results.json)\n", result.bad_frames.size());
-  if (!a.quiet) std::fprintf(stderr, "wrote %s (%.1f s)\n", out.c_str(), seconds);
+    std::fprintf(userErr(), "skipped %zu undecodable frames (listed in results.json)\n", result.bad_frames.size());
+  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%.1f s)\n", out.target().c_str(), seconds);
   return 0;
 }
 

@@ -7,6 +7,9 @@
 
 namespace ratvision::apps {
 
+inline constexpr long long kMaxFrames = 1'000'000'000;        // bound of frame-count flags
+inline constexpr long long kMaxPixelsLimit = 4'000'000'000;   // bound of --max-pixels
+
 struct BenchArgs {
   std::string ref, query, images, video;
   std::string gt, gt_positions;
@@ -17,6 +20,7 @@ struct BenchArgs {
   size_t min_gap = 50;
   size_t top_k = 10;
   size_t threads = 0;  // 0 = one per core
+  size_t max_pixels = 25'000'000;  // largest frame accepted
   std::string store = "fast";
   std::string out;
   bool all_presets = false;
@@ -33,6 +37,7 @@ struct SynthArgs {
 
 struct DescribeArgs {
   std::string image, descriptor, preset, config, out;
+  size_t max_pixels = 25'000'000;  // largest image accepted
   bool force = false;
 };
 

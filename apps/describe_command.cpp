@@ -41,7 +41,7 @@ int runDescribe(const DescribeArgs& a) {
     throwConfig("--descriptor " + a.descriptor + " disagrees with the preset's or config's descriptor '" +
                 spec.descriptor + "'");
   }
-  checkOutputFolder(a.out, a.force);
+  OutputFolder out(a.out, a.force, "describe");
   const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
   if (image.empty()) throwInput(a.image + ": cannot read image");
   const auto descriptor = descriptors::Descriptor::create(spec.descriptor, spec.options);
@@ -59,11 +59,10 @@ int runDescribe(const DescribeArgs& a) {
   Json stage_names = Json::array();
   for (const auto& s : stages) stage_names.push_back(s.name);
   j["stages"] = stage_names;
-  writeFolderAtomically(a.out, a.force, [&](const fs::path& tmp) {
-    eval::writePng(eval::renderStages(stages), tmp / "stages.png");
-    writeFileAtomic(tmp / "descriptor.json", j.dump(2) + "\n");
-  });
-  std::printf("wrote %s/descriptor.json and stages.png\n", a.out.c_str());
+  eval::writePng(eval::renderStages(stages), out.path() / "stages.png");
+  writeFileAtomic(out.path() / "descriptor.json", j.dump(2) + "\n");
+  out.commit();
+  std::printf("wrote %s/descriptor.json and stages.png\n", out.target().c_str());
   return 0;
 }
 

@@ -1,5 +1,6 @@
 // The `ratvision` command line: parses arguments and calls the modules.
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
@@ -7,11 +8,33 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/commands.h"
+#include "apps/console.h"
 #include "common/allocator.h"
 #include "common/error.h"
 
+namespace {
+
+constexpr const char* kCommands[] = {"bench", "synth", "describe", "presets"};
+
+// The first argument that is not an option names the command; CLI11 would
+// answer a misspelt one with "A subcommand is required".
+std::string unknownCommand(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.empty() || arg[0] == '-') continue;
+    for (const char* c : kCommands)
+      if (arg == c) return "";
+    return arg;
+  }
+  return "";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace ratvision;
+  apps::silenceLibraryOutput();
+  std::FILE* err = apps::userErr();
   // Frames are processed one after another and images are small: OpenCV's
   // thread pool only adds synchronisation (it made the FT profile 9x
   // slower), and single-core timings are what docs/performance.md reports.
@@ -29,19 +52,33 @@ int main(int argc, char** argv) {
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
   try {
+    if (const std::string bad = unknownCommand(argc, argv); !bad.empty()) {
+      std::fprintf(err, "ratvision: usage error: unknown command '%s'; commands: bench, synth, describe, presets\n",
+                   apps::oneLine(bad, 80).c_str());
+      return 2;
+    }
+    if (argc == 1) {
+      std::fprintf(err, "ratvision: usage error: a command is required: bench, synth, describe or presets (see --help)\n");
+      return 2;
+    }
     app.parse(argc, argv);
     if (app.got_subcommand("bench")) return apps::runBench(bench, command_line);
     if (app.got_subcommand("synth")) return apps::runSynth(synth);
     if (app.got_subcommand("describe")) return apps::runDescribe(describe);
     if (app.got_subcommand("presets")) return apps::runPresets();
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // --help prints and exits 0; every usage error exits with 2.
-    return app.exit(e) == 0 ? 0 : 2;
+    // Every usage error is one line (CLI11 itself adds "Run with --help").
+    std::fprintf(err, "ratvision: usage error: %s (see --help)\n", apps::oneLine(e.what()).c_str());
+    return 2;
   } catch (const Error& e) {
-    std::fprintf(stderr, "ratvision: error: %s\n", e.what());
+    std::fprintf(err, "ratvision: error: %s\n", apps::oneLine(e.what()).c_str());
     return static_cast<int>(e.kind());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ratvision: internal error: %s\n", e.what());
+    std::fprintf(err, "ratvision: internal error: %s\n", apps::oneLine(e.what()).c_str());
     return 1;
   }
   return 0;

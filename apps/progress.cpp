@@ -1,5 +1,7 @@
 #include "apps/progress.h"
 
+#include "apps/console.h"
+
 #include <cstdio>
 #include <unistd.h>
 
@@ -7,13 +9,13 @@ namespace ratvision::apps {
 using Clock = std::chrono::steady_clock;
 
 Progress::Progress(bool quiet)
-    : quiet_(quiet), tty_(::isatty(2) != 0), last_print_(Clock::now()) {}
+    : quiet_(quiet), tty_(::isatty(::fileno(userErr())) != 0), last_print_(Clock::now()) {}
 
 void Progress::update(const std::string& stage, size_t done, size_t total) {
   if (quiet_) return;
   const auto now = Clock::now();
   if (stage != stage_) {
-    if (line_open_) std::fputc('\n', stderr);
+    if (line_open_) std::fputc('\n', userErr());
     line_open_ = false;
     stage_ = stage;
     stage_start_ = now;
@@ -29,17 +31,17 @@ void Progress::update(const std::string& stage, size_t done, size_t total) {
   if (tty_) {
     const int width = 30;
     const int filled = total ? static_cast<int>(width * done / total) : width;
-    std::fprintf(stderr, "\r%-36s [%-*s] %zu/%zu %.0f/s ETA %.0fs ", stage.c_str(), width,
+    std::fprintf(userErr(), "\r%-36s [%-*s] %zu/%zu %.0f/s ETA %.0fs ", stage.c_str(), width,
                  std::string(static_cast<size_t>(filled), '#').c_str(), done, total, rate, eta);
     line_open_ = true;
   } else {
-    std::fprintf(stderr, "%s: %zu/%zu (%.0f/s, ETA %.0fs)\n", stage.c_str(), done, total, rate, eta);
+    std::fprintf(userErr(), "%s: %zu/%zu (%.0f/s, ETA %.0fs)\n", stage.c_str(), done, total, rate, eta);
   }
-  std::fflush(stderr);
+  std::fflush(userErr());
 }
 
 void Progress::finish() {
-  if (!quiet_ && line_open_) std::fputc('\n', stderr);
+  if (!quiet_ && line_open_) std::fputc('\n', userErr());
   line_open_ = false;
 }
 

@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "apps/commands.h"
+#include "apps/console.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/output_folder.h"
@@ -18,31 +19,37 @@ void addSynthCommand(CLI::App& app, SynthArgs& a) {
       "synth", "Write the synthetic world: frame PNGs, poses.csv and ground_truth.csv (one sequence)");
   c->add_option("--out", a.out, "Output folder")->required();
   c->add_option("--config", a.config, "Synthetic world options JSON");
-  c->add_option("--gt-radius", a.gt_radius, "Revisit radius, metres")->capture_default_str();
+  c->add_option("--gt-radius", a.gt_radius, "Revisit radius, metres")->capture_default_str()->check(positiveNumber(1e6));
   c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance, degrees (-1 = ignore)")
-      ->capture_default_str();
-  c->add_option("--min-gap", a.min_gap, "Minimum frame gap of a revisit")->capture_default_str();
+      ->capture_default_str()
+      ->check(headingDegrees());
+  c->add_option("--min-gap", a.min_gap, "Minimum frame gap of a revisit")
+      ->capture_default_str()
+      ->check(integerIn(0, kMaxFrames));
   c->add_flag("--force", a.force, "Replace a non-empty output folder");
 }
 
 int runSynth(const SynthArgs& a) {
-  checkOutputFolder(a.out, a.force);
+  OutputFolder out(a.out, a.force, "synth");
   datasets::SynthOptions options;
   if (!a.config.empty()) options = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.config), a.config);
   datasets::SyntheticWorld world(options);
   const double heading = a.gt_heading_deg < 0 ? -1.0 : a.gt_heading_deg * std::numbers::pi / 180.0;
   const datasets::GroundTruth gt = datasets::revisitsFromPoses(world.poses(), a.gt_radius, a.min_gap, heading);
+  if (gt.numPairs() == 0) {
+    throwInput("the synthetic route has no revisit within " + std::to_string(a.gt_radius) + " m with min gap " +
+               std::to_string(a.min_gap) + " frames");
+  }
 
-  writeFolderAtomically(a.out, a.force, [&](const fs::path& tmp) {
-    datasets::writeSyntheticDataset(world, tmp);
-    std::string csv = "query,ref\n";
-    for (size_t q = 0; q < gt.numQueries(); ++q)
-      for (uint32_t r : gt.refsOf(static_cast<uint32_t>(q))) csv += std::to_string(q) + "," + std::to_string(r) + "\n";
-    writeFileAtomic(tmp / "ground_truth.csv", csv);
-    writeFileAtomic(tmp / "synth.json", optionsToJson(options).dump(2) + "\n");
-  });
+  datasets::writeSyntheticDataset(world, out.path());
+  std::string csv = "query,ref\n";
+  for (size_t q = 0; q < gt.numQueries(); ++q)
+    for (uint32_t r : gt.refsOf(static_cast<uint32_t>(q))) csv += std::to_string(q) + "," + std::to_string(r) + "\n";
+  writeFileAtomic(out.path() / "ground_truth.csv", csv);
+  writeFileAtomic(out.path() / "synth.json", optionsToJson(options).dump(2) + "\n");
+  out.commit();
   std::printf("wrote %zu frames, poses.csv and ground_truth.csv (%zu pairs) to %s\n", world.size(),
-              gt.numPairs(), a.out.c_str());
+              gt.numPairs(), out.target().c_str());
   return 0;
 }
 

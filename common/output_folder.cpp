@@ -1,45 +1,316 @@
 #include "common/output_folder.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
 #include "common/error.h"
+#include "common/fault_injection.h"
+#include "common/file_io.h"
 
 namespace ratvision {
+namespace fs = std::filesystem;
+namespace {
 
-void checkOutputFolder(const std::filesystem::path& out, bool force) {
-  namespace fs = std::filesystem;
+std::string lastError() { return std::strerror(errno); }
+
+std::string randomHex(int bytes) {
+  std::random_device rd;
+  std::string s;
+  char buf[3];
+  for (int i = 0; i < bytes; ++i) {
+    std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned>(rd() & 0xff));
+    s += buf;
+  }
+  return s;
+}
+
+// Whether `a` is `b` or one of its ancestors (both absolute and normal).
+bool isAncestorOrSelf(const fs::path& a, const fs::path& b) {
+  auto bi = b.begin();
+  for (auto ai = a.begin(); ai != a.end(); ++ai, ++bi) {
+    if (ai->empty()) continue;  // a trailing separator
+    if (bi == b.end() || *ai != *bi) return false;
+  }
+  return true;
+}
+
+// Absolute, lexically normal, no trailing separator, symbolic links in the
+// parent resolved (the last component is kept: it must not be a link).
+fs::path normalise(const fs::path& p) {
+  if (p.empty()) throwOutput("the output folder name is empty");
+  fs::path a = fs::absolute(p).lexically_normal();
+  while (!a.has_filename() && a != a.root_path()) a = a.parent_path();
+  const fs::path name = a.filename();
+  if (a == a.root_path() || name.empty() || name == "." || name == "..") {
+    throwOutput(p.string() + ": refusing to write into the root folder");
+  }
   std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec)) throwOutput(out.string() + ": exists and is not a folder");
-  if (!fs::is_empty(out, ec) && !force) {
-    throwOutput(out.string() + ": output folder exists and is not empty (use --force to replace it)");
+  const fs::path parent = fs::weakly_canonical(a.parent_path(), ec);
+  if (ec) throwOutput(a.parent_path().string() + ": cannot resolve the output location: " + ec.message());
+  return parent / name;
+}
+
+// `.`, `..`, `/`, the home folder and every ancestor of the current folder.
+void refuseDangerous(const fs::path& given, const fs::path& target) {
+  std::error_code ec;
+  const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec);
+  if (!ec && isAncestorOrSelf(target, cwd)) {
+    throwOutput(given.string() + ": refusing to write into the current folder or one that contains it (" +
+                target.string() + ")");
+  }
+  if (const char* home = std::getenv("HOME"); home && *home) {
+    const fs::path h = fs::weakly_canonical(home, ec);
+    if (!ec && h == target) throwOutput(given.string() + ": refusing to write into the home folder");
   }
 }
 
-void writeFolderAtomically(const std::filesystem::path& out, bool force,
-                           const std::function<void(const std::filesystem::path& tmp)>& fill) {
-  namespace fs = std::filesystem;
-  checkOutputFolder(out, force);
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+bool isEmptyFolder(const fs::path& dir) {
   std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throwOutput(parent.string() + ": cannot create folder: " + ec.message());
-  std::string name = ".";  // built step by step: GCC 12 warns falsely (-Wrestrict) on "." + s
-  name += out.filename().string();
-  name += ".partial-";
-  name += std::to_string(::getpid());
-  const fs::path tmp = parent / name;
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) throwOutput(tmp.string() + ": cannot create folder: " + ec.message());
+  fs::directory_iterator it(dir, ec);
+  return !ec && it == fs::directory_iterator();
+}
+
+// The parent folder's lock, held while a commit checks and swaps.
+class ParentLock {
+ public:
+  explicit ParentLock(const fs::path& parent) : fd_(::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+    if (fd_ < 0) throwOutput(parent.string() + ": cannot open the folder: " + lastError());
+    if (::flock(fd_, LOCK_EX) != 0) {
+      ::close(fd_);
+      throwOutput(parent.string() + ": cannot lock the folder: " + lastError());
+    }
+  }
+  ~ParentLock() { ::close(fd_); }
+  ParentLock(const ParentLock&) = delete;
+  ParentLock& operator=(const ParentLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+int swapFolders(const fs::path& a, const fs::path& b) {
+  return ::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE);
+}
+
+[[noreturn]] void throwChanged(const fs::path& target) {
+  throwOutput(target.string() + ": changed while this run was writing (another run?); it was left as it is");
+}
+
+}  // namespace
+
+std::string runFolderId(const fs::path& dir) {
+  const fs::path marker = dir / kRunMarker;
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(marker, ec)) || fs::file_size(marker, ec) > 4096) return "";
+  std::ifstream in(marker);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("id") || !j["id"].is_string()) return "";
+  return j["id"].get<std::string>();
+}
+
+size_t removeStaleTempFolders(const fs::path& parent) {
+  std::error_code ec;
+  size_t removed = 0;
+  const std::string prefix = kTempPrefix;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid <= 0 || pid > INT_MAX) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running
+    std::error_code e2;
+    if (!fs::is_directory(fs::symlink_status(it->path(), e2))) continue;
+    if (runFolderId(it->path()).empty() && !isEmptyFolder(it->path())) continue;
+    fs::remove_all(it->path(), e2);
+    if (!e2) ++removed;
+  }
+  return removed;
+}
+
+OutputFolder::OutputFolder(const fs::path& target, bool force, const std::string& command) {
+  target_ = normalise(target);
+  refuseDangerous(target, target_);
   try {
-    fill(tmp);
-    if (fs::exists(out)) fs::remove_all(out);
-    fs::rename(tmp, out, ec);
-    if (ec) throwOutput(out.string() + ": cannot move the folder into place: " + ec.message());
+    makeParents();
+    inspectTarget(force);
+    makeTemp(command);
   } catch (...) {
-    fs::remove_all(tmp, ec);
+    discard();
     throw;
   }
+}
+
+OutputFolder OutputFolder::unique(const fs::path& parent, const std::string& stem, const std::string& command) {
+  OutputFolder f;
+  f.target_ = normalise(parent / stem);
+  refuseDangerous(parent / stem, f.target_);
+  try {
+    f.makeParents();
+    const fs::path base = f.target_;
+    for (int i = 1;; ++i) {
+      f.target_ = i == 1 ? base : fs::path(base.string() + "-" + std::to_string(i));
+      if (::mkdir(f.target_.c_str(), 0777) == 0) break;
+      if (errno != EEXIST || i == 1000) throwOutput(f.target_.string() + ": cannot create folder: " + lastError());
+    }
+    f.reserved_ = true;
+    fileOperationDone();
+    f.inspectTarget(false);
+    f.makeTemp(command);
+  } catch (...) {
+    f.discard();
+    throw;
+  }
+  return f;
+}
+
+OutputFolder::OutputFolder(OutputFolder&& o) noexcept
+    : target_(std::move(o.target_)),
+      tmp_(std::move(o.tmp_)),
+      state_(o.state_),
+      dev_(o.dev_),
+      ino_(o.ino_),
+      old_id_(std::move(o.old_id_)),
+      reserved_(o.reserved_),
+      made_parents_(std::move(o.made_parents_)),
+      done_(o.done_) {
+  o.done_ = true;
+}
+
+OutputFolder::~OutputFolder() { discard(); }
+
+void OutputFolder::makeParents() {
+  // Make the missing parents from the top down, remembering them.
+  std::vector<fs::path> missing;
+  std::error_code ec;
+  for (fs::path p = target_.parent_path(); !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.root_path()) break;
+  }
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (::mkdir(it->c_str(), 0777) != 0) throwOutput(it->string() + ": cannot create folder: " + lastError());
+    made_parents_.push_back(*it);
+    fileOperationDone();
+  }
+  const fs::path parent = target_.parent_path();
+  if (!fs::is_directory(parent, ec)) throwOutput(parent.string() + ": is not a folder");
+}
+
+void OutputFolder::inspectTarget(bool force) {
+  const long name_max = ::pathconf(target_.parent_path().c_str(), _PC_NAME_MAX);
+  if (name_max > 0 && target_.filename().string().size() > static_cast<size_t>(name_max)) {
+    throwOutput(abbreviate(target_.string()) + ": the folder name is longer than " + std::to_string(name_max) + " bytes");
+  }
+  struct stat st {};
+  if (::lstat(target_.c_str(), &st) != 0) {
+    if (errno != ENOENT) throwOutput(target_.string() + ": cannot read: " + lastError());
+    state_ = State::kAbsent;
+    return;
+  }
+  if (S_ISLNK(st.st_mode)) throwOutput(target_.string() + ": is a symbolic link; give the folder itself");
+  if (!S_ISDIR(st.st_mode)) throwOutput(target_.string() + ": exists and is not a folder");
+  if (isEmptyFolder(target_)) {
+    state_ = State::kEmpty;
+    dev_ = st.st_dev;
+    ino_ = st.st_ino;
+    return;
+  }
+  if (!force) {
+    throwOutput(target_.string() + ": output folder exists and is not empty (use --force to replace a RatVision run folder)");
+  }
+  old_id_ = runFolderId(target_);
+  if (old_id_.empty()) {
+    throwOutput(target_.string() + ": is not a RatVision run folder (no " + kRunMarker +
+                " marker); refusing to replace it even with --force");
+  }
+  state_ = State::kRunFolder;
+}
+
+void OutputFolder::makeTemp(const std::string& command) {
+  const fs::path parent = target_.parent_path();
+  removeStaleTempFolders(parent);
+  tmp_ = parent / (std::string(kTempPrefix) + std::to_string(::getpid()) + "-" + randomHex(4));
+  if (::mkdir(tmp_.c_str(), 0777) != 0) {
+    const std::string why = lastError();
+    tmp_.clear();
+    throwOutput(parent.string() + ": cannot create the output folder here: " + why);
+  }
+  fileOperationDone();
+  const nlohmann::json marker = {{"id", randomHex(8)},
+                                 {"command", command},
+                                 {"pid", ::getpid()},
+                                 {"created", static_cast<long long>(std::time(nullptr))}};
+  writeFileAtomic(tmp_ / kRunMarker, marker.dump() + "\n");
+}
+
+void OutputFolder::commit() {
+  if (done_) throwOutput(target_.string() + ": committed twice");
+  const ParentLock lock(target_.parent_path());
+  switch (state_) {
+    case State::kAbsent:
+      if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
+        if (errno == EEXIST) throwChanged(target_);
+        throwOutput(target_.string() + ": cannot move the folder into place: " + lastError());
+      }
+      fileOperationDone();
+      break;
+    case State::kEmpty: {
+      struct stat st {};
+      if (::lstat(target_.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_dev != dev_ || st.st_ino != ino_ ||
+          !isEmptyFolder(target_)) {
+        throwChanged(target_);
+      }
+      if (swapFolders(tmp_, target_) != 0) throwOutput(target_.string() + ": cannot move the folder into place: " + lastError());
+      fileOperationDone();
+      if (::rmdir(tmp_.c_str()) != 0) {  // someone wrote into the empty folder: give it back
+        swapFolders(tmp_, target_);
+        throwChanged(target_);
+      }
+      fileOperationDone();
+      break;
+    }
+    case State::kRunFolder: {
+      if (runFolderId(target_) != old_id_) throwChanged(target_);
+      if (swapFolders(tmp_, target_) != 0) throwOutput(target_.string() + ": cannot move the folder into place: " + lastError());
+      fileOperationDone();
+      // The old run folder now has the temporary name: its results.json
+      // goes first, so a kill here leaves no complete-looking leftover.
+      std::error_code ec;
+      fs::remove(tmp_ / "results.json", ec);
+      fileOperationDone();
+      fs::remove_all(tmp_, ec);  // a failure leaves a stale temporary folder, removed by the next run
+      fileOperationDone();
+      break;
+    }
+  }
+  done_ = true;
+}
+
+void OutputFolder::discard() noexcept {
+  if (done_) return;
+  done_ = true;
+  std::error_code ec;
+  if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+  if (reserved_) {
+    struct stat st {};
+    if (::lstat(target_.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_ino == ino_ && st.st_dev == dev_) {
+      ::rmdir(target_.c_str());  // only when still empty
+    }
+  }
+  for (auto it = made_parents_.rbegin(); it != made_parents_.rend(); ++it) ::rmdir(it->c_str());
 }
 
 }  // namespace ratvision

@@ -393,13 +393,9 @@ void writeSyntheticDataset(const SyntheticWorld& world, const std::filesystem::p
   }
   for (size_t i = 0; i < world.size(); ++i) {
     std::filesystem::path path = dir / (frameStem(i) + ".png");
-    bool ok = false;
-    try {
-      ok = cv::imwrite(path.string(), world.render(i));
-    } catch (const cv::Exception& e) {
-      throwOutput(path.string() + ": cannot write image: " + e.what());
-    }
-    if (!ok) throwOutput(path.string() + ": cannot write image");
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", world.render(i), png)) throwOutput(path.string() + ": cannot encode PNG");
+    writeFileAtomic(path, std::string(png.begin(), png.end()));
   }
   std::string csv = "frame,x,y,theta\n";
   char line[128];

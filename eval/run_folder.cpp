@@ -5,8 +5,8 @@
 #include <set>
 
 #include "common/error.h"
+#include "common/fault_injection.h"
 #include "common/file_io.h"
-#include "common/output_folder.h"
 #include "eval/plots.h"
 #include "eval/result_files.h"
 
@@ -117,37 +117,36 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
   return j;
 }
 
-void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs::path& out,
-                    bool force) {
-  writeFolderAtomically(out, force, [&](const fs::path& tmp) {
-    const auto names = folderNames(result);
-    std::vector<Curve> curves;
-    bool top_done = false;
-    for (size_t i = 0; i < result.runs.size(); ++i) {
-      const auto& r = result.runs[i];
-      if (!r.skipped.empty()) continue;
-      const fs::path dir = tmp / names[i];
-      fs::create_directory(dir);
-      writeMatchesCsv(r.matches, dir / "matches.csv");
-      writePrCsv(r.retrieval.curve, dir / "pr.csv");
-      writeTemplatesCsv(r.events, dir / "templates.csv");
-      const cv::Mat3b templates = renderTemplates(r.events);
-      writePng(templates, dir / "templates.png");
-      cv::Mat3b distance;
-      if (!r.distances.empty()) {
-        distance = renderDistanceMatrix(r.distances);
-        writePng(distance, dir / "distance.png");
-      }
-      if (!top_done) {
-        writePng(templates, tmp / "templates.png");
-        if (!distance.empty()) writePng(distance, tmp / "distance.png");
-        top_done = true;
-      }
-      curves.push_back({r.spec.label, r.retrieval.curve, r.retrieval.auc});
+void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs::path& dir) {
+  const auto names = folderNames(result);
+  std::vector<Curve> curves;
+  bool top_done = false;
+  for (size_t i = 0; i < result.runs.size(); ++i) {
+    const auto& r = result.runs[i];
+    if (!r.skipped.empty()) continue;
+    const fs::path sub = dir / names[i];
+    std::error_code ec;
+    if (!fs::create_directory(sub, ec)) throwOutput(sub.string() + ": cannot create folder: " + ec.message());
+    fileOperationDone();
+    writeMatchesCsv(r.matches, sub / "matches.csv");
+    writePrCsv(r.retrieval.curve, sub / "pr.csv");
+    writeTemplatesCsv(r.events, sub / "templates.csv");
+    const cv::Mat3b templates = renderTemplates(r.events);
+    writePng(templates, sub / "templates.png");
+    cv::Mat3b distance;
+    if (!r.distances.empty()) {
+      distance = renderDistanceMatrix(r.distances);
+      writePng(distance, sub / "distance.png");
     }
-    writePng(renderPrCurves(curves), tmp / "pr.png");
-    writeFileAtomic(tmp / "results.json", resultsJson(result, context).dump(2) + "\n");
-  });
+    if (!top_done) {
+      writePng(templates, dir / "templates.png");
+      if (!distance.empty()) writePng(distance, dir / "distance.png");
+      top_done = true;
+    }
+    curves.push_back({r.spec.label, r.retrieval.curve, r.retrieval.auc});
+  }
+  writePng(renderPrCurves(curves), dir / "pr.png");
+  writeFileAtomic(dir / "results.json", resultsJson(result, context).dump(2) + "\n");
 }
 
 }  // namespace ratvision::eval

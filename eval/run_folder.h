@@ -19,10 +19,8 @@ Json resultsJson(const BenchmarkResult& result, const Json& context);
 /// Writes the run folder: per descriptor run a subfolder with matches.csv,
 /// pr.csv, templates.csv, templates.png, distance.png; at the top pr.png
 /// (all curves), templates.png and distance.png (of the first run that ran)
-/// and results.json. Everything is written into a temporary sibling folder
-/// that is renamed to `out` at the end, so `out` is either absent or
-/// complete. `out` must not exist, or be empty, or `force` replaces it.
-void writeRunFolder(const BenchmarkResult& result, const Json& context,
-                    const std::filesystem::path& out, bool force);
+/// and results.json, last, into `dir` (the temporary folder of a
+/// common::OutputFolder, which moves it into place).
+void writeRunFolder(const BenchmarkResult& result, const Json& context, const std::filesystem::path& dir);
 
 }  // namespace ratvision::eval

@@ -1,3 +1,9 @@
 ratvision_add_test(cli_test SOURCES cli_test.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 target_compile_definitions(cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 add_dependencies(cli_test ratvision)
+target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+
+ratvision_add_test(output_safety_test SOURCES output_safety_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(output_safety_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(output_safety_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(output_safety_test ratvision)

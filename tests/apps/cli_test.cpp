@@ -2,63 +2,20 @@
 // and one-line errors for bad input, and no half-written run folder.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "tests/apps/cli_support.h"
 
 namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-// One folder per test process: CTest runs the cases in parallel.
-const fs::path kTmp = fs::temp_directory_path() / ("ratvision_cli_test_" + std::to_string(::getpid()));
-
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(kTmp); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
-
-struct Result {
-  int status = -1;
-  std::string err;  // stderr
-  std::string out;  // stdout
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result run(const std::string& args) {
-  fs::create_directories(kTmp);
-  const fs::path out = kTmp / "stdout.txt", err = kTmp / "stderr.txt";
-  const std::string cmd = std::string(RATVISION_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(err), slurp(out)};
-}
-
-fs::path fresh(const std::string& name) {
-  fs::create_directories(kTmp);
-  fs::path d = kTmp / name;
-  fs::remove_all(d);
-  return d;
-}
-
-size_t lines(const std::string& s) {
-  size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using namespace ratvision::testing;
+const fs::path kTmp = tmpRoot();
 
 // A small synthetic world written to disk, shared by several tests.
 const fs::path& smallWorld() {
@@ -240,7 +197,7 @@ TEST(Cli, BadConfigs) {
   EXPECT_NE(r.err.find("valid presets:"), std::string::npos);
 }
 
-TEST(Cli, RefusesANonEmptyOutputFolderUnlessForced) {
+TEST(Cli, ReplacesOnlyRunFoldersAndOnlyWithForce) {
   const fs::path frames = framesFolder("force_frames", 60);
   const fs::path gt = kTmp / "force_gt.csv";
   std::ofstream(gt) << "55,1\n";
@@ -248,15 +205,26 @@ TEST(Cli, RefusesANonEmptyOutputFolderUnlessForced) {
   fs::create_directories(out);
   std::ofstream(out / "keep.txt") << "mine";
   const std::string args = "bench --quiet --images " + frames.string() + " --gt " + gt.string() + " --out " + out.string();
+  // A folder of the user's is never replaced, with or without --force.
   Result r = run(args);
   EXPECT_EQ(r.status, 5);
-  EXPECT_NE(r.err.find("not empty (use --force"), std::string::npos);
-  EXPECT_TRUE(fs::exists(out / "keep.txt"));
+  EXPECT_NE(r.err.find("not empty (use --force"), std::string::npos) << r.err;
+  r = run(args + " --force");
+  EXPECT_EQ(r.status, 5);
+  EXPECT_NE(r.err.find(out.string() + ": is not a RatVision run folder"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1u);
+  EXPECT_EQ(slurp(out / "keep.txt"), "mine");
   EXPECT_FALSE(fs::exists(out / "results.json"));
+  // A run folder is replaced with --force only.
+  fs::remove_all(out);
+  ASSERT_EQ(run(args).status, 0);
+  const std::string first = slurp(out / ".ratvision-run");
+  EXPECT_EQ(run(args).status, 5);
+  EXPECT_EQ(slurp(out / ".ratvision-run"), first);
   r = run(args + " --force");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(out / "results.json"));
-  EXPECT_FALSE(fs::exists(out / "keep.txt"));
+  EXPECT_NE(slurp(out / ".ratvision-run"), first);
 }
 
 TEST(Cli, DescribeWritesTheDescriptorAndItsStages) {

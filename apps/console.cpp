@@ -1,0 +1,94 @@
+#include "apps/console.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
+#include <opencv2/core/utils/logger.hpp>
+
+namespace ratvision::apps {
+namespace {
+std::FILE* g_err = nullptr;
+
+std::string shown(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
+}  // namespace
+
+std::FILE* userErr() { return g_err ? g_err : stderr; }
+
+void silenceLibraryOutput() {
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  if (const char* keep = std::getenv("RATVISION_LIBRARY_STDERR"); keep && std::string(keep) == "1") return;
+  const int saved = ::dup(2);
+  const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (saved < 0 || null < 0) return;  // keep the plain stderr
+  ::fcntl(saved, F_SETFD, FD_CLOEXEC);
+  std::FILE* err = ::fdopen(saved, "w");
+  if (!err) return;
+  std::setvbuf(err, nullptr, _IONBF, 0);
+  std::fflush(stderr);
+  ::dup2(null, 2);
+  ::close(null);
+  g_err = err;
+}
+
+std::string oneLine(const std::string& message, size_t max) {
+  std::string s;
+  for (char c : message) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      if (!s.empty() && s.back() != ' ') s += ' ';
+    } else {
+      s += c;
+    }
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  if (s.size() > max) s = s.substr(0, max - 3) + "...";
+  return s;
+}
+
+CLI::Validator integerIn(long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end || v < lo || v > hi) {
+          return "'" + shown(text) + "' is not an integer in " + range;
+        }
+        return "";
+      },
+      "INT in " + range);
+}
+
+CLI::Validator positiveNumber(double hi) {
+  char limit[32];
+  std::snprintf(limit, sizeof limit, "%g", hi);
+  return CLI::Validator(
+      [hi, bound = std::string(limit)](std::string& text) -> std::string {
+        double v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v) || v <= 0 || v > hi) {
+          return "'" + shown(text) + "' is not a number in (0, " + bound + "]";
+        }
+        return "";
+      },
+      "NUMBER > 0");
+}
+
+CLI::Validator headingDegrees() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        const bool ok = !text.empty() && ec == std::errc() && ptr == end && (v == -1.0 || (v >= 0 && v <= 180));
+        return ok ? "" : "'" + shown(text) + "' is not a heading tolerance in [0, 180] degrees or -1 (ignore)";
+      },
+      "DEGREES");
+}
+
+}  // namespace ratvision::apps
