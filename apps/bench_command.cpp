@@ -33,7 +33,7 @@ std::string timestamp(const char* format) {
 }
 
 eval::DescriptorSpec specOf(const descriptors::Preset& p) {
-  return {p.name, p.name, p.source, p.descriptor, p.options};
+  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where};
 }
 
 double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
@@ -83,7 +83,7 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
       ->capture_default_str()
       ->check(integerIn(1, kMaxPixelsLimit));
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
-  c->add_flag("--force", a.force, "Replace a non-empty run folder");
+  c->add_flag("--force", a.force, "Replace an earlier RatVision run folder");
   c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
   c->add_flag("--quiet", a.quiet, "No progress output");
 }
@@ -126,18 +126,24 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
                {"synthetic", optionsToJson(so)},
                {"ground_truth", {{"from", "poses"}, {"radius_m", radius}, {"heading_deg", a.gt_heading_deg}}}};
   } else if (two) {
-    ref = datasets::openImageFolder(a.ref);
-    query = datasets::openImageFolder(a.query);
+    ref = datasets::openImageFolder(a.ref, a.max_pixels);
+    query = datasets::openImageFolder(a.query, a.max_pixels);
     gt = datasets::loadMatchList(a.gt, query->size(), ref->size());
     dataset = {{"posing", "two_traversals"},
                {"ref", a.ref},
                {"query", a.query},
                {"ground_truth", {{"from", "match_list"}, {"file", a.gt}}}};
   } else {
-    ref = a.images.empty() ? datasets::openVideo(a.video) : datasets::openImageFolder(a.images);
+    ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
+                           : datasets::openImageFolder(a.images, a.max_pixels);
     if (!a.gt.empty()) {
-      gt = datasets::loadMatchList(a.gt, ref->size(), ref->size());
-      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}};
+      size_t ignored = 0;
+      gt = datasets::loadRevisitList(a.gt, ref->size(), a.min_gap, &ignored);
+      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
+      if (ignored > 0 && !a.quiet) {
+        std::fprintf(userErr(), "ratvision bench: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
+                     ignored, a.gt.c_str(), a.min_gap);
+      }
     } else {
       bool has_theta = false;
       auto poses = datasets::loadPositions(a.gt_positions, ref->size(), &has_theta);
@@ -151,10 +157,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     dataset["source"] = ref->source();
   }
   dataset["ground_truth"]["pairs"] = gt.numPairs();
-  if (gt.numPairs() == 0) {
-    throwInput("the ground truth has no pair reachable with min gap " + std::to_string(a.min_gap) +
-               " frames (a smaller --min-gap or a larger --gt-radius finds revisits)");
-  }
+  if (!two) datasets::requireReachablePairs(gt, a.min_gap, a.gt.empty() ? (a.gt_positions.empty() ? "synthetic poses" : a.gt_positions) : a.gt);
 
   // The descriptor runs.
   std::vector<eval::DescriptorSpec> specs;
@@ -162,12 +165,12 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
   if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
   if (specs.empty()) {
-    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true});
+    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
     if (a.all_presets) {
       const cv::Size size = ref->frame(0).size();
       for (const auto& p : descriptors::builtinPresets()) {
         try {
-          descriptors::Descriptor::create(p.descriptor, p.options)->checkImageSize(size);
+          descriptors::Descriptor::create(p.descriptor, p.options, p.where)->checkImageSize(size);
           specs.push_back(specOf(p));
         } catch (const Error&) {
           // presets that do not fit the synthetic frames are left out of the default run

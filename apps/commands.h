@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "datasets/image_file.h"
+
 namespace ratvision::apps {
 
 inline constexpr long long kMaxFrames = 1'000'000'000;        // bound of frame-count flags
@@ -20,7 +22,7 @@ struct BenchArgs {
   size_t min_gap = 50;
   size_t top_k = 10;
   size_t threads = 0;  // 0 = one per core
-  size_t max_pixels = 25'000'000;  // largest frame accepted
+  size_t max_pixels = datasets::kDefaultMaxPixels;  // largest frame accepted
   std::string store = "fast";
   std::string out;
   bool all_presets = false;
@@ -37,7 +39,7 @@ struct SynthArgs {
 
 struct DescribeArgs {
   std::string image, descriptor, preset, config, out;
-  size_t max_pixels = 25'000'000;  // largest image accepted
+  size_t max_pixels = datasets::kDefaultMaxPixels;  // largest image accepted
   bool force = false;
 };
 

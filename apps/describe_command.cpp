@@ -1,12 +1,12 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "apps/commands.h"
+#include "apps/console.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/output_folder.h"
+#include "datasets/image_file.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
 #include "eval/plots.h"
@@ -22,7 +22,10 @@ void addDescribeCommand(CLI::App& app, DescribeArgs& a) {
   c->add_option("--preset", a.preset, "Built-in preset");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
   c->add_option("--out", a.out, "Output folder")->required();
-  c->add_flag("--force", a.force, "Replace a non-empty output folder");
+  c->add_option("--max-pixels", a.max_pixels, "Largest image accepted, pixels (width x height)")
+      ->capture_default_str()
+      ->check(integerIn(1, kMaxPixelsLimit));
+  c->add_flag("--force", a.force, "Replace an earlier RatVision output folder");
 }
 
 int runDescribe(const DescribeArgs& a) {
@@ -42,9 +45,8 @@ int runDescribe(const DescribeArgs& a) {
                 spec.descriptor + "'");
   }
   OutputFolder out(a.out, a.force, "describe");
-  const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
-  if (image.empty()) throwInput(a.image + ": cannot read image");
-  const auto descriptor = descriptors::Descriptor::create(spec.descriptor, spec.options);
+  const cv::Mat image = datasets::readImage(a.image, a.max_pixels);
+  const auto descriptor = descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
   descriptor->checkImageSize(image.size());
   const descriptors::DescriptorValue value = descriptor->compute(image);
   const std::vector<descriptors::Stage> stages = descriptor->stages(image);

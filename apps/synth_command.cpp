@@ -26,7 +26,7 @@ void addSynthCommand(CLI::App& app, SynthArgs& a) {
   c->add_option("--min-gap", a.min_gap, "Minimum frame gap of a revisit")
       ->capture_default_str()
       ->check(integerIn(0, kMaxFrames));
-  c->add_flag("--force", a.force, "Replace a non-empty output folder");
+  c->add_flag("--force", a.force, "Replace an earlier RatVision output folder");
 }
 
 int runSynth(const SynthArgs& a) {
@@ -36,10 +36,7 @@ int runSynth(const SynthArgs& a) {
   datasets::SyntheticWorld world(options);
   const double heading = a.gt_heading_deg < 0 ? -1.0 : a.gt_heading_deg * std::numbers::pi / 180.0;
   const datasets::GroundTruth gt = datasets::revisitsFromPoses(world.poses(), a.gt_radius, a.min_gap, heading);
-  if (gt.numPairs() == 0) {
-    throwInput("the synthetic route has no revisit within " + std::to_string(a.gt_radius) + " m with min gap " +
-               std::to_string(a.min_gap) + " frames");
-  }
+  datasets::requireReachablePairs(gt, a.min_gap, "synthetic poses");
 
   datasets::writeSyntheticDataset(world, out.path());
   std::string csv = "query,ref\n";

@@ -7,9 +7,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +23,11 @@ namespace ratvision {
 using Json = nlohmann::json;
 
 namespace detail {
+
+/// A JSON value as echoed in a message: compact and abbreviated.
+inline std::string shortDump(const Json& j) {
+  return abbreviate(j.dump(-1, ' ', false, Json::error_handler_t::replace));
+}
 
 class JsonReader {
  public:
@@ -41,14 +48,14 @@ class JsonReader {
       if (!known) {
         std::string list;
         for (const auto& v : valid_) list += (list.empty() ? "" : ", ") + v;
-        throwConfig(where_ + ": unknown key '" + key + "'; valid keys: " + list);
+        throwConfig(where_ + ": unknown key '" + abbreviate(key) + "'; valid keys: " + list);
       }
     }
   }
 
  private:
   [[noreturn]] void wrongType(const char* key, const Json& j, const char* want) const {
-    throwConfig(where_ + ": key '" + key + "' must be " + want + ", got " + j.dump());
+    throwConfig(where_ + ": key '" + key + "' must be " + want + ", got " + shortDump(j));
   }
   void read(const char* key, const Json& j, bool& out) const {
     if (!j.is_boolean()) wrongType(key, j, "true or false");
@@ -58,19 +65,24 @@ class JsonReader {
     if (!j.is_string()) wrongType(key, j, "a string");
     out = j.get<std::string>();
   }
+  // JSON integers are int64 or (positive ones) uint64; the value must fit T.
   template <class T>
     requires std::is_integral_v<T>
   void read(const char* key, const Json& j, T& out) const {
     if (!j.is_number_integer()) wrongType(key, j, "an integer");
-    if constexpr (std::is_unsigned_v<T>) {
-      if (j.is_number_integer() && !j.is_number_unsigned() && j.get<int64_t>() < 0)
-        wrongType(key, j, "a non-negative integer");
+    const bool fits = j.is_number_unsigned() ? std::in_range<T>(j.get<uint64_t>())
+                                             : std::in_range<T>(j.get<int64_t>());
+    if (!fits) {
+      throwConfig(where_ + ": key '" + key + "' = " + shortDump(j) + " is outside its integer type [" +
+                  std::to_string(std::numeric_limits<T>::min()) + ", " +
+                  std::to_string(std::numeric_limits<T>::max()) + "]");
     }
-    out = j.get<T>();
+    out = j.get<T>();  // exact: the value fits
   }
   void read(const char* key, const Json& j, double& out) const {
     if (!j.is_number()) wrongType(key, j, "a number");
     out = j.get<double>();
+    if (!std::isfinite(out)) wrongType(key, j, "a finite number");
   }
   const Json& json_;
   std::string where_;
@@ -92,7 +104,7 @@ struct JsonWriter {
 /// that the struct's check() rejects.
 template <class Options>
 Options optionsFromJson(const Json& json, const std::string& where) {
-  if (!json.is_object()) throwConfig(where + ": expected a JSON object, got " + json.dump());
+  if (!json.is_object()) throwConfig(where + ": expected a JSON object, got " + detail::shortDump(json));
   Options options;
   detail::JsonReader reader(json, where);
   options.visit(reader);
@@ -115,8 +127,8 @@ void checkRange(const std::string& where, const char* key, T value, T lo, T hi) 
   bool ok = value >= lo && value <= hi;
   if constexpr (std::is_floating_point_v<T>) ok = ok && !std::isnan(value);
   if (!ok) {
-    throwConfig(where + ": key '" + key + "' = " + Json(value).dump() + " is out of range [" +
-                Json(lo).dump() + ", " + Json(hi).dump() + "]");
+    throwConfig(where + ": key '" + key + "' = " + detail::shortDump(Json(value)) + " is out of range [" +
+                detail::shortDump(Json(lo)) + ", " + detail::shortDump(Json(hi)) + "]");
   }
 }
 

@@ -30,6 +30,8 @@ std::string where(const std::filesystem::path& path, const CsvRow& row) {
 }  // namespace
 
 std::vector<CsvRow> readCsv(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throwInput(path.string() + ": is a directory, not a CSV file");
   std::ifstream in(path);
   if (!in) throwInput(path.string() + ": cannot open file");
   std::vector<CsvRow> rows;
@@ -38,6 +40,7 @@ std::vector<CsvRow> readCsv(const std::filesystem::path& path) {
   bool first = true;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 BOM
     if (trim(line).empty()) continue;
     CsvRow row{line_no, {}};
     size_t start = 0;
@@ -66,7 +69,7 @@ double csvNumber(const std::filesystem::path& path, const CsvRow& row, size_t co
   double value;
   if (!parseDouble(row.fields[column], value) || !std::isfinite(value)) {
     throwInput(where(path, row) + ": column " + std::to_string(column + 1) + " '" +
-               row.fields[column] + "' is not a number");
+               abbreviate(row.fields[column]) + "' is not a number");
   }
   return value;
 }
@@ -75,14 +78,22 @@ size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t col
                 size_t limit, const char* what) {
   double value = csvNumber(path, row, column);
   if (value < 0 || value != std::floor(value)) {
-    throwInput(where(path, row) + ": " + what + " index '" + row.fields[column] +
+    throwInput(where(path, row) + ": " + what + " index '" + abbreviate(row.fields[column]) +
                "' must be a non-negative integer");
   }
   if (value >= static_cast<double>(limit)) {
-    throwInput(where(path, row) + ": " + what + " index " + row.fields[column] +
+    throwInput(where(path, row) + ": " + what + " index " + abbreviate(row.fields[column]) +
                " is beyond the sequence (" + std::to_string(limit) + " frames)");
   }
   return static_cast<size_t>(value);
+}
+
+void csvMaxColumns(const std::filesystem::path& path, const CsvRow& row, size_t max_columns,
+                   const char* layout) {
+  if (row.fields.size() > max_columns) {
+    throwInput(where(path, row) + ": expected at most " + std::to_string(max_columns) + " columns (" +
+               layout + "), got " + std::to_string(row.fields.size()));
+  }
 }
 
 }  // namespace ratvision::datasets

@@ -12,8 +12,9 @@ struct CsvRow {
   std::vector<std::string> fields;
 };
 
-/// Reads a comma-separated file. Blank lines are skipped; a first line whose
-/// first field is not a number is taken as a header and skipped.
+/// Reads a comma-separated file. A UTF-8 byte order mark and blank lines are
+/// skipped; a first line whose first field is not a number is taken as a
+/// header and skipped.
 std::vector<CsvRow> readCsv(const std::filesystem::path& path);
 
 /// Parses field `column` of `row` as a number; throws an input error naming
@@ -23,5 +24,10 @@ double csvNumber(const std::filesystem::path& path, const CsvRow& row, size_t co
 /// As csvNumber, but the value must be a non-negative integer below `limit`.
 size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t column,
                 size_t limit, const char* what);
+
+/// Throws an input error naming file and line when the row has more than
+/// max_columns fields; layout names them for the message ("query,ref[,hard]").
+void csvMaxColumns(const std::filesystem::path& path, const CsvRow& row, size_t max_columns,
+                   const char* layout);
 
 }  // namespace ratvision::datasets

@@ -8,6 +8,9 @@
 #include "datasets/csv.h"
 
 namespace ratvision::datasets {
+namespace {
+constexpr const char* kMatchListLayout = "query,ref[,hard]";
+}  // namespace
 
 GroundTruth::GroundTruth(size_t num_queries, size_t num_refs)
     : refs_(num_queries), num_refs_(num_refs) {}
@@ -47,6 +50,7 @@ GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries,
                           size_t num_refs) {
   GroundTruth gt(num_queries, num_refs);
   for (const CsvRow& row : readCsv(path)) {
+    csvMaxColumns(path, row, 3, kMatchListLayout);
     size_t q = csvIndex(path, row, 0, num_queries, "query");
     size_t r = csvIndex(path, row, 1, num_refs, "ref");
     if (row.fields.size() > 2) csvNumber(path, row, 2);  // hard flag must be numeric
@@ -56,26 +60,76 @@ GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries,
   return gt;
 }
 
+GroundTruth loadRevisitList(const std::filesystem::path& path, size_t num_frames, size_t min_gap,
+                            size_t* ignored_within_gap) {
+  GroundTruth gt(num_frames, num_frames);
+  size_t ignored = 0;
+  const std::vector<CsvRow> rows = readCsv(path);
+  for (const CsvRow& row : rows) {
+    csvMaxColumns(path, row, 3, kMatchListLayout);
+    const size_t q = csvIndex(path, row, 0, num_frames, "query");
+    const size_t r = csvIndex(path, row, 1, num_frames, "ref");
+    if (row.fields.size() > 2) csvNumber(path, row, 2);  // hard flag must be numeric
+    const std::string at = path.string() + ":" + std::to_string(row.line) + ": ";
+    if (r == q) throwInput(at + "ref equals query (" + std::to_string(q) + "); a frame cannot revisit itself");
+    if (r > q) {
+      throwInput(at + "ref " + std::to_string(r) + " is after query " + std::to_string(q) +
+                 "; in one sequence a query revisits an earlier frame");
+    }
+    if (q <= min_gap || r >= q - min_gap) {  // never compared: q is compared with r < q - min_gap only
+      ++ignored;
+      continue;
+    }
+    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r));
+  }
+  if (rows.empty()) throwInput(path.string() + ": no ground-truth pairs");
+  if (gt.numPairs() == 0) {
+    throwInput(path.string() + ": no ground-truth pair is reachable with min gap " + std::to_string(min_gap) +
+               " (all " + std::to_string(rows.size()) + " rows have ref + gap >= query)");
+  }
+  if (ignored_within_gap) *ignored_within_gap = ignored;
+  return gt;
+}
+
+void requireReachablePairs(const GroundTruth& gt, size_t min_gap, const std::string& what) {
+  for (size_t q = 0; q < gt.numQueries(); ++q) {
+    const auto& refs = gt.refsOf(static_cast<uint32_t>(q));
+    if (!refs.empty() && q > min_gap && refs.front() < q - min_gap) return;
+  }
+  throwInput(what + ": no ground-truth pair is reachable with min gap " + std::to_string(min_gap) +
+             " (frame t is compared only with frames r < t - " + std::to_string(min_gap) + ")");
+}
+
 std::vector<Pose2> loadPositions(const std::filesystem::path& path, size_t num_frames,
                                  bool* has_theta) {
   std::vector<Pose2> poses(num_frames);
-  std::vector<bool> seen(num_frames, false);
-  bool theta = true;
-  for (const CsvRow& row : readCsv(path)) {
-    size_t f = csvIndex(path, row, 0, num_frames, "frame");
+  std::vector<size_t> line_of(num_frames, 0);  // 0: no row yet
+  const std::vector<CsvRow> rows = readCsv(path);
+  const CsvRow* first = nullptr;  // theta must be given as on the first row
+  for (const CsvRow& row : rows) {
+    csvMaxColumns(path, row, 4, "frame,x,y[,theta]");
+    const size_t f = csvIndex(path, row, 0, num_frames, "frame");
+    const std::string at = path.string() + ":" + std::to_string(row.line) + ": ";
+    if (line_of[f] != 0) {
+      throwInput(at + "frame " + std::to_string(f) + " is given twice (lines " + std::to_string(line_of[f]) +
+                 " and " + std::to_string(row.line) + ")");
+    }
+    line_of[f] = row.line;
     poses[f].x = csvNumber(path, row, 1);
     poses[f].y = csvNumber(path, row, 2);
-    if (row.fields.size() > 3) {
-      poses[f].theta = csvNumber(path, row, 3);
-    } else {
-      theta = false;
+    if (!first) first = &row;
+    const bool theta = row.fields.size() > 3;
+    if (theta != (first->fields.size() > 3)) {
+      throwInput(at + (theta ? "gives theta, but line " : "has no theta, but line ") +
+                 std::to_string(first->line) + " " + (theta ? "does not" : "does") +
+                 "; give theta on every row or on none");
     }
-    seen[f] = true;
+    if (theta) poses[f].theta = csvNumber(path, row, 3);
   }
   for (size_t f = 0; f < num_frames; ++f) {
-    if (!seen[f]) throwInput(path.string() + ": no position for frame " + std::to_string(f));
+    if (line_of[f] == 0) throwInput(path.string() + ": no position for frame " + std::to_string(f));
   }
-  if (has_theta) *has_theta = theta;
+  if (has_theta) *has_theta = first && first->fields.size() > 3;
   return poses;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "common/types.h"
@@ -36,13 +37,30 @@ class GroundTruth {
   size_t num_refs_ = 0;
 };
 
-/// Reads a `query,ref[,hard]` CSV of 0-based indices (a header line is
-/// allowed). Throws an input error naming file and line for a non-number, a
-/// negative index or one beyond num_queries / num_refs.
+/// Reads a `query,ref[,hard]` CSV of 0-based indices for two traversals (a
+/// header line is allowed). Throws an input error naming file and line for a
+/// non-number, a negative index, one beyond num_queries / num_refs, or more
+/// than 3 columns.
 GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries, size_t num_refs);
+
+/// Reads a `query,ref[,hard]` CSV for ONE sequence of num_frames frames, where
+/// frame t is compared only with frames r < t - min_gap. As loadMatchList, and
+/// also an input error naming file and line when ref >= query. A row within
+/// the gap (r + min_gap >= t) is left out and counted in *ignored_within_gap;
+/// when no row is left, an input error says that no pair is reachable.
+GroundTruth loadRevisitList(const std::filesystem::path& path, size_t num_frames, size_t min_gap,
+                            size_t* ignored_within_gap = nullptr);
+
+/// Throws an input error "WHAT: no ground-truth pair is reachable with min
+/// gap N" unless some pair (t, r) of gt has r < t - min_gap, e.g. for
+/// revisitsFromPoses with a gap longer than the sequence or a tiny radius.
+void requireReachablePairs(const GroundTruth& gt, size_t min_gap, const std::string& what);
 
 /// Reads a `frame,x,y[,theta]` CSV (metres, radians; header allowed) with one
 /// row per frame 0..num_frames-1. has_theta tells whether theta was given.
+/// Input errors naming file and line: a frame given twice (both lines), theta
+/// on some rows but not on others (the first row that differs), more than 4
+/// columns.
 std::vector<Pose2> loadPositions(const std::filesystem::path& path, size_t num_frames,
                                  bool* has_theta = nullptr);
 

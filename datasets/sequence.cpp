@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
 
 #include "common/error.h"
 
@@ -51,67 +51,69 @@ bool isImageFile(const fs::path& p) {
 
 class ImageFolderSequence : public Sequence {
  public:
-  ImageFolderSequence(fs::path dir, std::vector<fs::path> files)
-      : dir_(std::move(dir)), files_(std::move(files)) {}
+  ImageFolderSequence(fs::path dir, std::vector<fs::path> files, size_t max_pixels)
+      : dir_(std::move(dir)), files_(std::move(files)), max_pixels_(max_pixels) {}
   size_t size() const override { return files_.size(); }
-  cv::Mat frame(size_t i) override {
-    cv::Mat image = cv::imread(files_.at(i).string(), cv::IMREAD_UNCHANGED);
-    if (image.empty()) throwInput(files_[i].string() + ": cannot decode image");
-    if (image.depth() != CV_8U) {
-      throwInput(files_[i].string() + ": only 8-bit images are supported");
-    }
-    if (image.channels() == 4) dropAlpha(image);
-    return image;
-  }
+  cv::Mat frame(size_t i) override { return readImage(files_.at(i), max_pixels_); }
   std::string frameName(size_t i) const override { return files_.at(i).filename().string(); }
+  std::string frameLocation(size_t i) const override { return files_.at(i).string(); }
   std::string source() const override { return dir_.string(); }
 
  private:
-  static void dropAlpha(cv::Mat& image) {
-    cv::Mat bgr(image.rows, image.cols, CV_8UC3);
-    int from_to[] = {0, 0, 1, 1, 2, 2};
-    cv::mixChannels(&image, 1, &bgr, 1, from_to, 3);
-    image = bgr;
-  }
   fs::path dir_;
   std::vector<fs::path> files_;
+  size_t max_pixels_;
 };
 
 class VideoSequence : public Sequence {
  public:
-  explicit VideoSequence(fs::path path) : path_(std::move(path)) {
+  VideoSequence(fs::path path, size_t max_pixels) : path_(std::move(path)), max_pixels_(max_pixels) {
     open();
-    double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-    if (n <= 0) throwInput(path_.string() + ": video reports no frames");
+    const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    if (!(n > 0)) throwInput(path_.string() + ": video reports no frames");
     size_ = static_cast<size_t>(n);
+    const double w = capture_.get(cv::CAP_PROP_FRAME_WIDTH);
+    const double h = capture_.get(cv::CAP_PROP_FRAME_HEIGHT);
+    if (w * h > static_cast<double>(max_pixels_)) {
+      throwInput(path_.string() + ": video frames are " + std::to_string(static_cast<long long>(w)) + "x" +
+                 std::to_string(static_cast<long long>(h)) + ", more than the limit of " +
+                 std::to_string(max_pixels_) + " pixels");
+    }
   }
   size_t size() const override { return size_; }
   cv::Mat frame(size_t i) override {
     if (i >= size_) throwInput(path_.string() + ": frame " + std::to_string(i) + " is beyond the video");
-    if (i != next_) {
-      if (i < next_) open();
-      while (next_ < i) {  // decode forward; seeking is not exact in all codecs
-        if (!capture_.grab()) throwInput(path_.string() + ": cannot decode frame " + std::to_string(next_));
-        ++next_;
-      }
-    }
+    if (i < next_) open();
+    // Decode forward (seeking is not exact in all codecs). A frame that fails
+    // here is not the one asked for; if the stream is broken, reading i fails.
+    for (; next_ < i; ++next_) capture_.grab();
     cv::Mat image;
-    if (!capture_.read(image) || image.empty()) {
-      throwInput(path_.string() + ": cannot decode frame " + std::to_string(i));
+    const bool ok = capture_.read(image);
+    ++next_;  // this attempt used up frame i, good or bad: the next call tries i + 1
+    if (!ok || image.empty()) throwInput(path_.string() + ": cannot decode frame " + std::to_string(i));
+    if (image.total() > max_pixels_) {
+      throwInput(path_.string() + ": frame " + std::to_string(i) + " has more than " +
+                 std::to_string(max_pixels_) + " pixels");
     }
-    ++next_;
     return image;
   }
   std::string frameName(size_t i) const override { return "frame " + std::to_string(i); }
+  std::string frameLocation(size_t i) const override { return path_.string() + ": frame " + std::to_string(i); }
   std::string source() const override { return path_.string(); }
 
  private:
   void open() {
     capture_.release();
-    if (!capture_.open(path_.string())) throwInput(path_.string() + ": cannot open video");
+    // An explicit backend: with CAP_ANY, a file that is not a video makes
+    // GStreamer and the image-sequence reader print their failures.
+    const int api = cv::videoio_registry::hasBackend(cv::CAP_FFMPEG) ? cv::CAP_FFMPEG : cv::CAP_ANY;
+    if (!capture_.open(path_.string(), api)) {
+      throwInput(path_.string() + ": cannot open video (not a video file, or no decoder for it)");
+    }
     next_ = 0;
   }
   fs::path path_;
+  size_t max_pixels_;
   cv::VideoCapture capture_;
   size_t size_ = 0;
   size_t next_ = 0;
@@ -128,6 +130,9 @@ class ConcatSequence : public Sequence {
   std::string frameName(size_t i) const override {
     return i < a_->size() ? a_->frameName(i) : b_->frameName(i - a_->size());
   }
+  std::string frameLocation(size_t i) const override {
+    return i < a_->size() ? a_->frameLocation(i) : b_->frameLocation(i - a_->size());
+  }
   std::string source() const override { return a_->source() + " + " + b_->source(); }
 
  private:
@@ -136,24 +141,30 @@ class ConcatSequence : public Sequence {
 
 }  // namespace
 
-std::unique_ptr<Sequence> openImageFolder(const fs::path& dir) {
+std::unique_ptr<Sequence> openImageFolder(const fs::path& dir, size_t max_pixels) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throwInput(dir.string() + ": image folder does not exist");
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_regular_file() && isImageFile(entry.path())) files.push_back(entry.path());
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code status_ec;
+    const bool regular = it->is_regular_file(status_ec);
+    if (status_ec) {
+      throwInput(it->path().string() + ": cannot read the file's status (" + status_ec.message() + ")");
+    }
+    if (regular && isImageFile(it->path())) files.push_back(it->path());
   }
+  if (ec) throwInput(dir.string() + ": cannot list image folder (" + ec.message() + ")");
   if (files.empty()) throwInput(dir.string() + ": image folder has no images (png, jpg, pgm, bmp, ...)");
   std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
     return naturalLess(a.filename().string(), b.filename().string());
   });
-  return std::make_unique<ImageFolderSequence>(dir, std::move(files));
+  return std::make_unique<ImageFolderSequence>(dir, std::move(files), max_pixels);
 }
 
-std::unique_ptr<Sequence> openVideo(const fs::path& path) {
+std::unique_ptr<Sequence> openVideo(const fs::path& path, size_t max_pixels) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throwInput(path.string() + ": video file does not exist");
-  return std::make_unique<VideoSequence>(path);
+  return std::make_unique<VideoSequence>(path, max_pixels);
 }
 
 std::unique_ptr<Sequence> concatenate(std::unique_ptr<Sequence> first,

@@ -7,6 +7,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "datasets/image_file.h"
+
 namespace ratvision::datasets {
 
 /// An ordered sequence of frames, decoded on demand.
@@ -19,17 +21,26 @@ class Sequence {
   virtual cv::Mat frame(size_t i) = 0;
   /// A name for frame i in messages and outputs (its file name, or index).
   virtual std::string frameName(size_t i) const = 0;
+  /// Where frame i comes from, for messages that must name its folder or
+  /// file: an image's full path, "VIDEO: frame i"; frameName by default.
+  virtual std::string frameLocation(size_t i) const { return frameName(i); }
   /// Where the frames come from, for results.json.
   virtual std::string source() const = 0;
 };
 
 /// Images (png, jpg, jpeg, pgm, ppm, bmp, tif) of a folder in natural sort
-/// order ("img2" before "img10"). Throws when the folder is missing or has
-/// no images.
-std::unique_ptr<Sequence> openImageFolder(const std::filesystem::path& dir);
+/// order ("img2" before "img10"), each read with readImage(path, max_pixels)
+/// when asked for. Throws an input error when the folder is missing, cannot
+/// be listed or has no images, or when an entry's status cannot be read (a
+/// symlink loop or a dangling symlink), naming that entry.
+std::unique_ptr<Sequence> openImageFolder(const std::filesystem::path& dir,
+                                          size_t max_pixels = kDefaultMaxPixels);
 
-/// A video file read with OpenCV's VideoCapture.
-std::unique_ptr<Sequence> openVideo(const std::filesystem::path& path);
+/// A video file read with OpenCV's VideoCapture (the FFmpeg backend when
+/// present). Throws an input error naming the file when it is not a video
+/// or its frames have more than max_pixels pixels.
+std::unique_ptr<Sequence> openVideo(const std::filesystem::path& path,
+                                    size_t max_pixels = kDefaultMaxPixels);
 
 /// Plays `first` then `second` as one sequence (frame first.size() + i is
 /// frame i of `second`).

@@ -11,7 +11,7 @@ namespace {
 
 struct Entry {
   const char* name;
-  std::unique_ptr<Descriptor> (*create)(const Json&);
+  std::unique_ptr<Descriptor> (*create)(const Json&, const std::string&);
 };
 constexpr Entry kDescriptors[] = {
     {"intensity_profile", createIntensityProfile},
@@ -22,9 +22,8 @@ constexpr Entry kDescriptors[] = {
 
 }  // namespace
 
-std::unique_ptr<Descriptor> createIntensityProfile(const Json& options) {
-  return std::make_unique<IntensityProfile>(
-      optionsFromJson<IntensityProfileOptions>(options, "intensity_profile"));
+std::unique_ptr<Descriptor> createIntensityProfile(const Json& options, const std::string& where) {
+  return std::make_unique<IntensityProfile>(optionsFromJson<IntensityProfileOptions>(options, where));
 }
 
 std::vector<std::string> Descriptor::names() {
@@ -33,12 +32,14 @@ std::vector<std::string> Descriptor::names() {
   return out;
 }
 
-std::unique_ptr<Descriptor> Descriptor::create(const std::string& name, const Json& options) {
+std::unique_ptr<Descriptor> Descriptor::create(const std::string& name, const Json& options,
+                                               const std::string& where) {
+  const std::string prefix = where.empty() ? "" : where + ": ";
   for (const auto& e : kDescriptors)
-    if (name == e.name) return e.create(options);
+    if (name == e.name) return e.create(options, prefix + e.name);
   std::string list;
   for (const auto& n : names()) list += (list.empty() ? "" : ", ") + n;
-  throwConfig("unknown descriptor '" + name + "'; valid descriptors: " + list);
+  throwConfig(prefix + "unknown descriptor '" + abbreviate(name) + "'; valid descriptors: " + list);
 }
 
 void FeatureMatching::check(const std::string& where) const {
@@ -48,7 +49,7 @@ void FeatureMatching::check(const std::string& where) const {
   if (o.ratio >= 1.0 && !o.mutual)
     throwConfig(where + ": keys 'ratio' = 1 and 'mutual' = false leave no match test; set ratio in (0, 1) or mutual");
   if (o.index != "lsh" && o.index != "brute_force")
-    throwConfig(where + ": key 'index' = '" + o.index + "' is not one of: lsh, brute_force");
+    throwConfig(where + ": key 'index' = '" + abbreviate(o.index) + "' is not one of: lsh, brute_force");
   checkRange(where, "max_hamming", o.max_hamming, 0, 256);
   checkRange(where, "lsh_tables", o.lsh_tables, 1, 64);
   checkRange(where, "lsh_key_bits", o.lsh_key_bits, 1, 32);

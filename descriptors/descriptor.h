@@ -99,7 +99,10 @@ class Descriptor {
 
   /// Creates a descriptor by name ("intensity_profile", "ft_profile",
   /// "gabor_grid", "orb"); throws a config error listing the valid names.
-  static std::unique_ptr<Descriptor> create(const std::string& name, const Json& options);
+  /// `where` names the config file or preset that set the options (Preset::
+  /// where); when given, it prefixes every error: "my.json: orb: key ...".
+  static std::unique_ptr<Descriptor> create(const std::string& name, const Json& options,
+                                            const std::string& where = "");
   static std::vector<std::string> names();
 };
 

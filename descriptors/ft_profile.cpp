@@ -18,7 +18,7 @@ void checkChoice(const std::string& where, const char* key, const std::string& v
     if (value == v) return;
     list += std::string(list.empty() ? "" : ", ") + "\"" + v + "\"";
   }
-  throwConfig(where + ": key '" + key + "' = \"" + value + "\" is not one of " + list);
+  throwConfig(where + ": key '" + key + "' = \"" + abbreviate(value) + "\" is not one of " + list);
 }
 
 // Achanta's high cut: the 5-tap binomial [1 4 6 4 1] / 16 (variance 1).
@@ -204,8 +204,8 @@ std::vector<Stage> FtProfile::stages(const cv::Mat& image) const {
           {"column profile", profilePlot(d)}};
 }
 
-std::unique_ptr<Descriptor> createFtProfile(const Json& options) {
-  return std::make_unique<FtProfile>(optionsFromJson<FtProfileOptions>(options, "ft_profile"));
+std::unique_ptr<Descriptor> createFtProfile(const Json& options, const std::string& where) {
+  return std::make_unique<FtProfile>(optionsFromJson<FtProfileOptions>(options, where));
 }
 
 }  // namespace ratvision::descriptors

@@ -280,8 +280,8 @@ std::vector<Stage> GaborGrid::stages(const cv::Mat& image) const {
   return out;
 }
 
-std::unique_ptr<Descriptor> createGaborGrid(const Json& options) {
-  return std::make_unique<GaborGrid>(optionsFromJson<GaborGridOptions>(options, "gabor_grid"));
+std::unique_ptr<Descriptor> createGaborGrid(const Json& options, const std::string& where) {
+  return std::make_unique<GaborGrid>(optionsFromJson<GaborGridOptions>(options, where));
 }
 
 }  // namespace ratvision::descriptors

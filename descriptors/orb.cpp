@@ -112,8 +112,8 @@ std::vector<Stage> Orb::stages(const cv::Mat& image) const {
           {"ORB keypoints (" + std::to_string(f.keypoints.size()) + ")", shown}};
 }
 
-std::unique_ptr<Descriptor> createOrb(const Json& options) {
-  return std::make_unique<Orb>(optionsFromJson<OrbOptions>(options, "orb"));
+std::unique_ptr<Descriptor> createOrb(const Json& options, const std::string& where) {
+  return std::make_unique<Orb>(optionsFromJson<OrbOptions>(options, where));
 }
 
 }  // namespace ratvision::descriptors

@@ -17,11 +17,12 @@ Preset parsePreset(const Json& json, const std::string& name, const std::string&
   static const char* kKeys[] = {"descriptor", "options", "source"};
   for (const auto& [key, unused] : json.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
-      throwConfig(where + ": unknown key '" + key + "'; valid keys: descriptor, options, source");
+      throwConfig(where + ": unknown key '" + abbreviate(key) + "'; valid keys: descriptor, options, source");
     }
   }
   Preset p;
   p.name = name;
+  p.where = where;
   auto d = json.find("descriptor");
   if (d == json.end() || !d->is_string()) throwConfig(where + ": key 'descriptor' must be a string");
   p.descriptor = d->get<std::string>();
@@ -54,7 +55,7 @@ const Preset& findPreset(const std::string& name) {
     if (p.name == name) return p;
   std::string list;
   for (const auto& p : builtinPresets()) list += (list.empty() ? "" : ", ") + p.name;
-  throwConfig("unknown preset '" + name + "'; valid presets: " + list);
+  throwConfig("unknown preset '" + abbreviate(name) + "'; valid presets: " + list);
 }
 
 Preset loadConfigFile(const std::filesystem::path& path) {

@@ -15,6 +15,9 @@ struct Preset {
   std::string source;
   std::string descriptor;
   Json options = Json::object();
+  /// Where the options come from, for errors (Descriptor::create's `where`):
+  /// "config/<name>.json" for a built-in preset, the file's path for a config file.
+  std::string where;
 };
 
 /// The presets of config/*.json, sorted by name.
@@ -28,7 +31,8 @@ const Preset& findPreset(const std::string& name);
 /// {...}, "source": ...}; throws a config error naming the file and key.
 Preset loadConfigFile(const std::filesystem::path& path);
 
-/// Parses the preset form from JSON; `where` names it in errors.
+/// Parses the preset form from JSON; `where` names it in errors and is kept
+/// as Preset::where.
 Preset parsePreset(const Json& json, const std::string& name, const std::string& where);
 
 }  // namespace ratvision::descriptors

@@ -24,7 +24,14 @@ void ProfileOptions::check(const std::string& where) const {
   checkRange(where, "vt_normalisation", vt_normalisation, 0.0, 1.0);
   if (vt_normalisation > 0 && profile_sum_normalisation)
     throwConfig(where + ": keys 'vt_normalisation' and 'profile_sum_normalisation' exclude each other");
-  checkRange(where, "vt_patch_normalisation", vt_patch_normalisation, 0, 1024);
+  // A window wider than the grid both ways adds only more copies of the
+  // clamped border cells, at a cost of (2p+1)^2 per cell.
+  const int max_patch = (std::max(template_x_size, template_y_size) - 1) / 2;
+  if (vt_patch_normalisation < 0 || vt_patch_normalisation > max_patch) {
+    throwConfig(where + ": key 'vt_patch_normalisation' = " + std::to_string(vt_patch_normalisation) +
+                " is out of range [0, " + std::to_string(max_patch) + "]: the window 2p+1 must not exceed the " +
+                std::to_string(template_x_size) + "x" + std::to_string(template_y_size) + " template's larger side");
+  }
   checkRange(where, "vt_min_patch_normalisation_std", vt_min_patch_normalisation_std, 0.0, 1.0);
   checkRange(where, "vt_step_match", vt_step_match, 1, 4096);
   if (vt_panoramic) {

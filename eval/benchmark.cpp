@@ -107,15 +107,15 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   const size_t n_ref = posing.ref->size();
   const size_t n_all = n_ref + (posing.twoTraversals() ? posing.query->size() : 0);
   auto frameAt = [&](size_t f) { return f < n_ref ? posing.ref->frame(f) : posing.query->frame(f - n_ref); };
-  auto nameAt = [&](size_t f) {
-    return f < n_ref ? posing.ref->frameName(f) : posing.query->frameName(f - n_ref);
+  auto locationAt = [&](size_t f) {
+    return f < n_ref ? posing.ref->frameLocation(f) : posing.query->frameLocation(f - n_ref);
   };
 
   std::vector<ActiveRun> runs(specs.size());
   result.runs.resize(specs.size());
   for (size_t i = 0; i < specs.size(); ++i) {
     result.runs[i].spec = specs[i];
-    runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options);
+    runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options, specs[i].where);
     result.runs[i].resolved_options = runs[i].descriptor->options();
     runs[i].values.resize(n_all);
     runs[i].blank.resize(n_all, false);
@@ -147,7 +147,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
         }
       }
     } else if (image.size() != size) {
-      throwInput(nameAt(f) + ": image is " + std::to_string(image.cols) + "x" +
+      throwInput(locationAt(f) + ": image is " + std::to_string(image.cols) + "x" +
                  std::to_string(image.rows) + ", the first frame is " + std::to_string(size.width) +
                  "x" + std::to_string(size.height));
     }

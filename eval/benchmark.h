@@ -31,6 +31,7 @@ struct DescriptorSpec {
   /// images they are reported as skipped; an explicit preset or config that
   /// does not fit is an error.
   bool optional = false;
+  std::string where;  // config file or preset that set the options, named in errors; empty for defaults
 };
 
 /// How the benchmark is posed.

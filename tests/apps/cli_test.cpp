@@ -151,7 +151,10 @@ TEST(Cli, BadGroundTruthRows) {
   };
   for (const Case& c : {Case{"query,ref\n55,1\n58,abc\n", "bad_gt.csv:3: column 2 'abc' is not a number"},
                         Case{"55,-1\n", "bad_gt.csv:1: ref index '-1' must be a non-negative integer"},
-                        Case{"0,0\n55,60\n", "bad_gt.csv:2: ref index 60 is beyond the sequence (60 frames)"}}) {
+                        Case{"1,0\n55,60\n", "bad_gt.csv:2: ref index 60 is beyond the sequence (60 frames)"},
+                        Case{"55,1\n0,0\n", "bad_gt.csv:2: ref equals query (0)"},
+                        Case{"55,1\n3,4\n", "bad_gt.csv:2: ref 4 is after query 3"},
+                        Case{"55,10\n", "no ground-truth pair is reachable with min gap 50"}}) {
     const fs::path gt = kTmp / "bad_gt.csv";
     std::ofstream(gt, std::ios::trunc) << c.text;
     Result r = run("bench --quiet --images " + frames.string() + " --gt " + gt.string() + " --out " + out.string());

@@ -1,1 +1,2 @@
 ratvision_add_test(options_test SOURCES options_test.cpp DEPS ratvision::common)
+ratvision_add_test(file_io_test SOURCES file_io_test.cpp DEPS ratvision::common)

@@ -1,2 +1,3 @@
-ratvision_add_test(datasets_test SOURCES sequence_test.cpp ground_truth_test.cpp
+ratvision_add_test(datasets_test
+  SOURCES sequence_test.cpp ground_truth_test.cpp csv_test.cpp image_file_test.cpp fuzz_test.cpp
   DEPS ratvision::datasets opencv_imgcodecs opencv_videoio)

@@ -6,25 +6,17 @@
 
 #include "common/error.h"
 #include "datasets/ground_truth.h"
+#include "tests/datasets/test_util.h"
 
 namespace ratvision::datasets {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path writeFile(const std::string& name, const std::string& text) {
-  fs::path p = fs::temp_directory_path() / ("ratvision_gt_" + name);
-  std::ofstream(p) << text;
-  return p;
-}
+using test_util::has;
+using test_util::inputError;
 
-std::string inputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::kInput);
-    return e.what();
-  }
-  return "no error";
+fs::path writeFile(const std::string& name, const std::string& text) {
+  return test_util::writeFile("gt_" + name, text);
 }
 
 TEST(MatchList, ReadsPairsWithHeaderAndHardColumn) {
@@ -92,6 +84,65 @@ TEST(Positions, ReadsCsvAndRequiresEveryFrame) {
   auto q = writeFile("pos_xy.csv", "0,0,0\n1,1,1\n");
   loadPositions(q, 2, &theta);
   EXPECT_FALSE(theta);
+}
+
+TEST(RevisitList, LeavesOutAndCountsRowsWithinTheGap) {
+  // Gap 2: frame t is compared with r < t - 2, i.e. r + 2 < t.
+  auto p = writeFile("revisit.csv", "query,ref,hard\n5,1,1\n5,3,1\n4,2,0\n9,0,1\n9,6,1\n");
+  size_t ignored = 99;
+  GroundTruth gt = loadRevisitList(p, 10, 2, &ignored);
+  EXPECT_EQ(ignored, 2u);  // (5,3) and (4,2): r + 2 == t
+  EXPECT_EQ(gt.numPairs(), 3u);
+  EXPECT_TRUE(gt.contains(5, 1));
+  EXPECT_TRUE(gt.contains(9, 6));
+  EXPECT_FALSE(gt.contains(5, 3));
+  EXPECT_EQ(gt.numQueries(), 10u);
+  EXPECT_EQ(gt.numRefs(), 10u);
+  ignored = 99;
+  EXPECT_EQ(loadRevisitList(p, 10, 0, &ignored).numPairs(), 5u);
+  EXPECT_EQ(ignored, 0u);
+}
+
+TEST(RevisitList, RefAfterOrEqualToQueryNamesFileAndLine) {
+  auto p = writeFile("after.csv", "query,ref\n5,1\n3,5\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 1); }), "after.csv:3: ref 5 is after query 3"));
+  p = writeFile("same.csv", "5,1\n6,2\n4,4\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 1); }), "same.csv:3: ref equals query (4)"));
+  p = writeFile("beyond.csv", "5,1\n12,2\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 1); }), "beyond.csv:2: query index 12 is beyond"));
+  p = writeFile("wide.csv", "5,1,1,1\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 1); }),
+                  "wide.csv:1: expected at most 3 columns (query,ref[,hard]), got 4"));
+}
+
+TEST(RevisitList, NoReachablePairIsAnError) {
+  auto p = writeFile("near.csv", "5,3\n6,5\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 2); }),
+                  "near.csv: no ground-truth pair is reachable with min gap 2"));
+  // A gap longer than the sequence leaves nothing either.
+  p = writeFile("long_gap.csv", "9,0\n");
+  EXPECT_EQ(loadRevisitList(p, 10, 8).numPairs(), 1u);
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 9); }), "reachable with min gap 9"));
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(writeFile("none.csv", "query,ref\n"), 10, 0); }),
+                  "none.csv: no ground-truth pairs"));
+}
+
+TEST(RevisitList, RequireReachablePairsChecksTheGap) {
+  GroundTruth gt(4, 4);
+  gt.add(3, 2);
+  EXPECT_TRUE(has(inputError([&] { requireReachablePairs(gt, 1, "poses.csv"); }),
+                  "poses.csv: no ground-truth pair is reachable with min gap 1"));
+  requireReachablePairs(gt, 0, "poses.csv");  // 2 < 3 - 0
+  gt.add(3, 1);
+  requireReachablePairs(gt, 1, "poses.csv");  // 1 < 3 - 1
+  EXPECT_TRUE(has(inputError([&] { requireReachablePairs(gt, 3, "x"); }), "x: no ground-truth pair"));
+  EXPECT_TRUE(has(inputError([&] { requireReachablePairs(GroundTruth(), 0, "empty"); }), "empty: no"));
+
+  // From poses: a gap longer than the sequence, or a tiny radius, gives no pair.
+  std::vector<Pose2> poses = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0.1, 0, 0}};
+  requireReachablePairs(revisitsFromPoses(poses, 0.5, 1, -1), 1, "p");
+  EXPECT_NE(inputError([&] { requireReachablePairs(revisitsFromPoses(poses, 0.5, 4, -1), 4, "p"); }), "no error");
+  EXPECT_NE(inputError([&] { requireReachablePairs(revisitsFromPoses(poses, 0.01, 1, -1), 1, "p"); }), "no error");
 }
 
 }  // namespace

@@ -1,24 +1,27 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "common/error.h"
 #include "datasets/sequence.h"
+#include "tests/datasets/test_util.h"
 
 namespace ratvision::datasets {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("ratvision_seq_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_util::has;
+using test_util::inputError;
+
+fs::path freshDir(const std::string& name) { return test_util::freshDir("seq_" + name); }
 
 TEST(NaturalLess, OrdersDigitRunsByValue) {
   EXPECT_TRUE(naturalLess("img2.png", "img10.png"));
@@ -98,6 +101,103 @@ TEST(Video, ReadsFramesInOrderAndSeeksBack) {
   EXPECT_NEAR(seq->frame(1).at<cv::Vec3b>(8, 16)[0], 60, 6);   // backwards: reopens
   EXPECT_THROW(seq->frame(5), Error);
   EXPECT_THROW(openVideo(d / "missing.avi"), Error);
+}
+
+std::string readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// A 5-frame MJPEG AVI of 32x16 frames with grey levels 20, 60, ..., 180.
+fs::path writeClip(const fs::path& file) {
+  cv::VideoWriter writer(file.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                         cv::Size(32, 16));
+  EXPECT_TRUE(writer.isOpened());
+  for (int i = 0; i < 5; ++i) writer.write(cv::Mat(16, 32, CV_8UC3, cv::Scalar::all(40 * i + 20)));
+  writer.release();
+  return file;
+}
+
+TEST(Video, EachBadFrameIsReportedWithItsOwnNumber) {
+  // The file cut inside frame 2: its header still promises 5 frames. A caller
+  // that skips bad frames asks for 2, 3 and 4 in turn.
+  fs::path d = freshDir("video_cut");
+  const std::string bytes = readBytes(writeClip(d / "clip.avi"));
+  const size_t frame2 = bytes.find("00dc", bytes.find("00dc", bytes.find("00dc") + 4) + 4);
+  ASSERT_NE(frame2, std::string::npos);
+  std::ofstream(d / "cut.avi", std::ios::binary) << bytes.substr(0, frame2 + 28);
+  auto seq = openVideo(d / "cut.avi");
+  ASSERT_EQ(seq->size(), 5u);
+  EXPECT_NEAR(seq->frame(0).at<cv::Vec3b>(8, 16)[0], 20, 6);
+  EXPECT_NEAR(seq->frame(1).at<cv::Vec3b>(8, 16)[0], 60, 6);
+  for (size_t i = 2; i < 5; ++i) {
+    EXPECT_TRUE(has(inputError([&] { seq->frame(i); }), "cut.avi: cannot decode frame " + std::to_string(i)));
+  }
+  EXPECT_NEAR(seq->frame(1).at<cv::Vec3b>(8, 16)[0], 60, 6);  // reopened after the bad ones
+  EXPECT_EQ(seq->frameLocation(3), (d / "cut.avi").string() + ": frame 3");
+}
+
+TEST(Video, FileThatIsNotAVideoIsOneInputError) {
+  fs::path d = freshDir("video_bad");
+  std::ofstream(d / "notes.txt") << "frame,x,y\n0,0,0\n";
+  std::ofstream(d / "noise.avi") << std::string(5000, '\x55');
+  for (const char* name : {"notes.txt", "noise.avi"}) {
+    std::string m;
+    // With CAP_ANY, GStreamer and the image-sequence backend print their failures.
+    EXPECT_EQ(test_util::stderrOf([&] { m = inputError([&] { openVideo(d / name); }); }), "") << name;
+    EXPECT_TRUE(has(m, (d / name).string() + ": cannot open video")) << name;
+  }
+}
+
+TEST(Video, FrameSizeIsCheckedAgainstTheLimitAtOpen) {
+  fs::path d = freshDir("video_limit");
+  const fs::path clip = writeClip(d / "clip.avi");
+  EXPECT_TRUE(has(inputError([&] { openVideo(clip, 511); }),
+                  clip.string() + ": video frames are 32x16, more than the limit of 511 pixels"));
+  EXPECT_EQ(openVideo(clip, 512)->size(), 5u);
+}
+
+TEST(ImageFolder, SymlinkLoopIsAnInputErrorNamingTheEntry) {
+  fs::path d = freshDir("loop");
+  cv::imwrite((d / "a.png").string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(5)));
+  fs::create_symlink(d / "loop.png", d / "loop.png");  // points at itself
+  EXPECT_TRUE(has(inputError([&] { openImageFolder(d); }), (d / "loop.png").string() + ": cannot read the file's status"));
+  fs::remove(d / "loop.png");
+  fs::create_symlink("loop_b", d / "loop_a");  // a two-step loop, not named like an image
+  fs::create_symlink("loop_a", d / "loop_b");
+  const std::string m = inputError([&] { openImageFolder(d); });
+  EXPECT_TRUE(has(m, d.string() + "/loop_")) << m;
+  EXPECT_TRUE(has(m, "cannot read the file's status"));
+}
+
+TEST(ImageFolder, FolderThatCannotBeListedIsAnInputError) {
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: a folder without read permission can still be listed";
+  fs::path d = freshDir("locked");
+  cv::imwrite((d / "a.png").string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(5)));
+  fs::permissions(d, fs::perms::owner_exec);
+  const std::string m = inputError([&] { openImageFolder(d); });
+  fs::permissions(d, fs::perms::owner_all);
+  EXPECT_TRUE(has(m, d.string() + ": cannot list image folder"));
+}
+
+TEST(ImageFolder, FrameLocationNamesTheFolder) {
+  fs::path a = freshDir("where_ref"), b = freshDir("where_query");
+  cv::imwrite((a / "0.png").string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(5)));
+  cv::imwrite((b / "0.png").string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(7)));
+  auto seq = concatenate(openImageFolder(a), openImageFolder(b));
+  EXPECT_EQ(seq->frameName(1), "0.png");
+  EXPECT_EQ(seq->frameLocation(0), (a / "0.png").string());
+  EXPECT_EQ(seq->frameLocation(1), (b / "0.png").string());
+}
+
+TEST(ImageFolder, FramesFollowTheImageReaderRules) {
+  fs::path d = freshDir("rules");
+  cv::imwrite((d / "0.png").string(), cv::Mat(4, 5, CV_8UC4, cv::Scalar(1, 2, 3, 4)));
+  cv::imwrite((d / "1.png").string(), cv::Mat(4, 5, CV_16UC1, cv::Scalar(1000)));
+  auto seq = openImageFolder(d);
+  EXPECT_EQ(seq->frame(0).type(), CV_8UC3);  // alpha dropped
+  EXPECT_TRUE(has(inputError([&] { seq->frame(1); }), (d / "1.png").string() + ": only 8-bit images"));
+  EXPECT_TRUE(has(inputError([&] { openImageFolder(d, 19)->frame(0); }), "more than the limit of 19 pixels"));
 }
 
 }  // namespace
