@@ -103,7 +103,19 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     throwConfig("--gt needs data: --ref/--query, --images or --video");
   if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
 
-  // The output folder first: a location that cannot be written fails now,
+  // Configuration errors first: named presets and config files are read
+  // and their options checked before anything is made or loaded.
+  std::vector<eval::DescriptorSpec> specs;
+  for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
+  if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
+  if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
+  for (const auto& spec : specs) descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
+  datasets::SynthOptions so;
+  if (!a.synth_config.empty()) {
+    so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
+  }
+
+  // Then the output folder: a location that cannot be written fails now,
   // not after the benchmark.
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench")
                                    : OutputFolder(a.out, a.force, "bench");
@@ -113,10 +125,6 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   datasets::GroundTruth gt;
   Json dataset;
   if (synthetic) {
-    datasets::SynthOptions so;
-    if (!a.synth_config.empty()) {
-      so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
-    }
     datasets::SyntheticWorld world(so);
     const double radius = a.gt_radius < 0 ? 0.5 : a.gt_radius;
     gt = datasets::revisitsFromPoses(world.poses(), radius, a.min_gap, headingTolerance(a.gt_heading_deg));
@@ -157,13 +165,12 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     dataset["source"] = ref->source();
   }
   dataset["ground_truth"]["pairs"] = gt.numPairs();
-  if (!two) datasets::requireReachablePairs(gt, a.min_gap, a.gt.empty() ? (a.gt_positions.empty() ? "synthetic poses" : a.gt_positions) : a.gt);
+  if (!two) {
+    const std::string from = !a.gt.empty() ? a.gt : !a.gt_positions.empty() ? a.gt_positions : "synthetic poses";
+    datasets::requireReachablePairs(gt, a.min_gap, from);
+  }
 
-  // The descriptor runs.
-  std::vector<eval::DescriptorSpec> specs;
-  for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
-  if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
-  if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
+  // The descriptor runs: every descriptor's defaults (and the presets that fit) unless named.
   if (specs.empty()) {
     for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
     if (a.all_presets) {

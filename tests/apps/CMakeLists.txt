@@ -7,3 +7,8 @@ ratvision_add_test(output_safety_test SOURCES output_safety_test.cpp DEPS nlohma
 target_compile_definitions(output_safety_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(output_safety_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(output_safety_test ratvision)
+
+ratvision_add_test(bad_input_test SOURCES bad_input_test.cpp DEPS opencv_core opencv_imgcodecs)
+target_compile_definitions(bad_input_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(bad_input_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(bad_input_test ratvision)

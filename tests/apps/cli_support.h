@@ -1,44 +1,15 @@
 #pragma once
 
 // Running the `ratvision` binary from tests: exit status, stdout, stderr.
-#include <gtest/gtest.h>
-
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
+#include "tests/support/temp_dir.h"
+
 namespace ratvision::testing {
-namespace fs = std::filesystem;
-
-/// Removes the test folder at the end of the test program.
-class RemoveAtExit : public ::testing::Environment {
- public:
-  explicit RemoveAtExit(fs::path p) : p_(std::move(p)) {}
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(p_, ec);
-  }
-
- private:
-  fs::path p_;
-};
-
-/// One folder per test process (CTest runs the cases in parallel), removed
-/// at the end.
-inline const fs::path& tmpRoot() {
-  static const fs::path root = [] {
-    fs::path p = fs::temp_directory_path() / ("ratvision_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    ::testing::AddGlobalTestEnvironment(new RemoveAtExit(p));
-    return p;
-  }();
-  return root;
-}
 
 struct Result {
   int status = -1;  // exit status; -1 when killed by a signal
@@ -47,17 +18,10 @@ struct Result {
   std::string out;  // stdout
 };
 
-inline std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Runs `ratvision ARGS` through the shell; `prefix` goes before it (e.g.
-/// "cd DIR && VAR=1"). Output files are per call id so calls can overlap.
-inline Result run(const std::string& args, const std::string& prefix = "", const std::string& id = "") {
-  const fs::path out = tmpRoot() / ("stdout" + id + ".txt"), err = tmpRoot() / ("stderr" + id + ".txt");
+/// "cd DIR && VAR=1").
+inline Result run(const std::string& args, const std::string& prefix = "") {
+  const fs::path out = tmpRoot() / "stdout.txt", err = tmpRoot() / "stderr.txt";
   const std::string cmd = (prefix.empty() ? "" : prefix + " ") + "exec " + std::string(RATVISION_EXE) + " " + args +
                           " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());  // sh execs the binary, so its own status comes back

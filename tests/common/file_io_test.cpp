@@ -5,13 +5,18 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
-#include "tests/common/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision {
 namespace {
 
-using test_util::TempDir;
 using Json = nlohmann::json;
+using ratvision::testing::freshDir;
+
+// Writes `text` to the file `name` in the folder of these tests; returns its path.
+std::filesystem::path writeJson(const std::string& name, const std::string& text) {
+  return ratvision::testing::writeFile("file_io/" + name, text);
+}
 
 // The config error readJsonFile throws for `path`, or "" when it succeeds.
 std::string jsonError(const std::filesystem::path& path) {
@@ -33,39 +38,35 @@ std::string nestedObjects(int depth) {
 }
 
 TEST(ReadJsonFile, ParsesAFile) {
-  TempDir dir("file_io_parse");
-  const Json j = readJsonFile(dir.write("ok.json", R"({"a": [1, 2.5, "x"], "b": true})"));
+  const Json j = readJsonFile(writeJson("ok.json", R"({"a": [1, 2.5, "x"], "b": true})"));
   EXPECT_EQ(j["a"][1], 2.5);
   EXPECT_EQ(j["b"], true);
 }
 
 TEST(ReadJsonFile, NestingDepth64AcceptedAnd65Refused) {
-  TempDir dir("file_io_depth");
-  Json j = readJsonFile(dir.write("a64.json", nestedArrays(64)));
+  Json j = readJsonFile(writeJson("a64.json", nestedArrays(64)));
   for (int i = 0; i < 64; ++i) {
     ASSERT_TRUE(j.is_array()) << i;
     j = Json(j[0]);
   }
   EXPECT_EQ(j, 1);
-  EXPECT_EQ(readJsonFile(dir.write("o64.json", nestedObjects(64))).size(), 1u);
+  EXPECT_EQ(readJsonFile(writeJson("o64.json", nestedObjects(64))).size(), 1u);
 
   for (const auto& [name, text] : {std::pair{"a65.json", nestedArrays(65)},
                                    std::pair{"o65.json", nestedObjects(65)},
                                    std::pair{"deep.json", std::string(100000, '[')}}) {
-    const std::filesystem::path path = dir.path() / name;
-    dir.write(name, text);
+    const std::filesystem::path path = writeJson(name, text);
     EXPECT_EQ(jsonError(path), path.string() + ": JSON nested deeper than 64 levels") << name;
   }
 }
 
 TEST(ReadJsonFile, FilesOver1MBAreRefused) {
-  TempDir dir("file_io_size");
   const size_t mb = 1 << 20;
   // A JSON string of exactly 1 MB, quotes included, then one byte more.
   std::string exact(mb, 'a');
   exact.front() = exact.back() = '"';
-  EXPECT_EQ(readJsonFile(dir.write("exact.json", exact)).get<std::string>().size(), mb - 2);
-  const auto big = dir.write("big.json", exact + " ");
+  EXPECT_EQ(readJsonFile(writeJson("exact.json", exact)).get<std::string>().size(), mb - 2);
+  const auto big = writeJson("big.json", exact + " ");
   EXPECT_EQ(jsonError(big),
             big.string() + ": 1048577 bytes exceed the 1048576 bytes (1 MB) limit of config files");
 }
@@ -76,22 +77,21 @@ TEST(ReadJsonFile, EndlessDeviceIsCutAt1MB) {
 }
 
 TEST(ReadJsonFile, DirectoryAndMissingFile) {
-  TempDir dir("file_io_dir");
-  EXPECT_EQ(jsonError(dir.path()), dir.path().string() + ": is a directory");
-  EXPECT_EQ(jsonError(dir.path() / "none.json"), (dir.path() / "none.json").string() + ": cannot open file");
+  const std::filesystem::path dir = freshDir("file_io_dir");
+  EXPECT_EQ(jsonError(dir), dir.string() + ": is a directory");
+  EXPECT_EQ(jsonError(dir / "none.json"), (dir / "none.json").string() + ": cannot open file");
   try {
-    readTextFile(dir.path());
+    readTextFile(dir);
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kInput);
-    EXPECT_EQ(std::string(e.what()), dir.path().string() + ": is a directory");
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": is a directory");
   }
 }
 
 TEST(ReadJsonFile, NumberOverflowIsAConfigError) {
-  TempDir dir("file_io_overflow");
   for (const char* text : {"1e999", R"({"options": {"vt_match_threshold": -1e999}})"}) {
-    const auto path = dir.write("huge.json", text);
+    const auto path = writeJson("huge.json", text);
     const std::string m = jsonError(path);
     EXPECT_EQ(m.rfind(path.string() + ": invalid JSON: ", 0), 0u) << m;
     EXPECT_NE(m.find("1e999"), std::string::npos) << m;
@@ -99,19 +99,18 @@ TEST(ReadJsonFile, NumberOverflowIsAConfigError) {
 }
 
 TEST(ReadJsonFile, ParseErrorsAreOneShortLine) {
-  TempDir dir("file_io_syntax");
   std::string long_string(10001, 'x');
   long_string.front() = '"';  // unterminated: the token is 10,001 bytes
   for (const std::string& text : {std::string("{"), std::string("tru"), std::string("[1,]"),
                                  std::string("{\"a\":\n\n  nul}"), std::string("\"\xff\""),
                                  std::string("\"a\nb\""), std::string(""), long_string}) {
-    const auto path = dir.write("bad.json", text);
+    const auto path = writeJson("bad.json", text);
     const std::string m = jsonError(path);
     EXPECT_EQ(m.rfind(path.string() + ": invalid JSON: ", 0), 0u) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
     EXPECT_LT(m.size(), path.string().size() + 260) << m;
   }
-  EXPECT_NE(jsonError(dir.write("line.json", "{\"a\":\n\n  nul}")).find("line 3"), std::string::npos);
+  EXPECT_NE(jsonError(writeJson("line.json", "{\"a\":\n\n  nul}")).find("line 3"), std::string::npos);
 }
 
 }  // namespace

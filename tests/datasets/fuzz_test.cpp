@@ -4,9 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <functional>
-#include <iterator>
 #include <random>
 #include <string>
 #include <typeinfo>
@@ -17,7 +15,7 @@
 #include "common/error.h"
 #include "datasets/ground_truth.h"
 #include "datasets/image_file.h"
-#include "tests/datasets/test_util.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::datasets {
 namespace {
@@ -102,7 +100,7 @@ void expectClean(const std::function<void()>& f, const std::string& what, size_t
 }
 
 fs::path writeInput(const std::string& name, const std::string& bytes) {
-  return test_util::writeFile("fuzz_" + name, bytes);
+  return ratvision::testing::writeFile("fuzz_" + name, bytes);
 }
 
 TEST(Fuzz, MatchAndRevisitListsFailCleanly) {
@@ -142,10 +140,9 @@ TEST(Fuzz, ImagesFailCleanly) {
   cv::randu(grey, 0, 256);
   std::mt19937 rng(99);
   for (const std::string ext : {".png", ".jpg", ".bmp", ".pgm"}) {
-    const fs::path original = test_util::testDir() / ("fuzz_original" + ext);
+    const fs::path original = ratvision::testing::tmpRoot() / ("fuzz_original" + ext);
     ASSERT_TRUE(cv::imwrite(original.string(), ext == ".pgm" ? grey : bgr));
-    std::ifstream in(original, std::ios::binary);
-    const std::string valid{std::istreambuf_iterator<char>(in), {}};
+    const std::string valid = ratvision::testing::slurp(original);
     Tally tally;
     for (size_t i = 0; i < 1000; ++i) {
       const fs::path p = writeInput("image" + ext, mutate(valid, rng, false));

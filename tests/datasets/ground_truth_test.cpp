@@ -6,17 +6,18 @@
 
 #include "common/error.h"
 #include "datasets/ground_truth.h"
-#include "tests/datasets/test_util.h"
+#include "tests/datasets/input_error.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::datasets {
 namespace {
 namespace fs = std::filesystem;
 
-using test_util::has;
-using test_util::inputError;
+using ratvision::testing::has;
+using ratvision::testing::inputError;
 
 fs::path writeFile(const std::string& name, const std::string& text) {
-  return test_util::writeFile("gt_" + name, text);
+  return ratvision::testing::writeFile("gt_" + name, text);
 }
 
 TEST(MatchList, ReadsPairsWithHeaderAndHardColumn) {

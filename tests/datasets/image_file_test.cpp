@@ -4,8 +4,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -13,14 +11,20 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/error.h"
-#include "tests/datasets/test_util.h"
+#include "tests/datasets/input_error.h"
+#include "tests/support/crafted_images.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::datasets {
 namespace {
 namespace fs = std::filesystem;
-using test_util::has;
-using test_util::inputError;
-using test_util::writeFile;
+using ratvision::testing::claimedPng;
+using ratvision::testing::has;
+using ratvision::testing::inputError;
+using ratvision::testing::pngChunk;
+using ratvision::testing::stderrOf;
+using ratvision::testing::tmpRoot;
+using ratvision::testing::writeFile;
 
 std::string encode(const cv::Mat& image, const std::string& ext) {
   std::vector<uchar> bytes;
@@ -35,33 +39,6 @@ cv::Mat pattern(int type) {
     for (int x = 0; x < image.cols * image.channels(); ++x) image.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(7 * x + 13 * y);
   }
   return image;
-}
-
-// Bitwise CRC-32, the reference for the table-driven one in the reader.
-uint32_t referenceCrc(const std::string& bytes) {
-  uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : bytes) {
-    c ^= b;
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1)));
-  }
-  return ~c;
-}
-
-std::string be32(uint32_t v) {
-  return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8), static_cast<char>(v)};
-}
-
-std::string pngChunk(const std::string& type, const std::string& data) {
-  return be32(static_cast<uint32_t>(data.size())) + type + data + be32(referenceCrc(type + data));
-}
-
-// An 8-bit grey PNG whose header claims width x height, with the IDAT of a
-// 1x1 image: valid structure and CRCs, but tiny.
-std::string claimedPng(uint32_t width, uint32_t height) {
-  const std::string ihdr = be32(width) + be32(height) + std::string("\x08\x00\x00\x00\x00", 5);
-  const std::string idat("\x78\x9c\x63\x60\x00\x00\x00\x02\x00\x01", 10);  // zlib of "\0\0"
-  return std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + pngChunk("IDAT", idat) +
-         pngChunk("IEND", "");
 }
 
 TEST(ReadImage, ReadsEachFormatAs8BitBgrOrGrey) {
@@ -208,7 +185,7 @@ TEST(ReadImage, RefusesTruncatedBmpAndPgmBeforeTheDecoderSeesThem) {
   for (const auto& [name, bytes, n, why] : cases) {
     const fs::path p = writeFile(name, bytes.substr(0, n));
     std::string m;
-    EXPECT_EQ(test_util::stderrOf([&] { m = inputError([&] { readImage(p); }); }), "") << name << " " << n;
+    EXPECT_EQ(stderrOf([&] { m = inputError([&] { readImage(p); }); }), "") << name << " " << n;
     EXPECT_TRUE(has(m, p.string() + ": cannot decode image: " + why)) << "length " << n;
   }
 }
@@ -220,7 +197,7 @@ TEST(ReadImage, RefusesCutPngAndJpegSilently) {
                                     {"quiet.jpg", jpg.substr(0, jpg.size() - 2)},
                                     {"quiet2.jpg", jpg.substr(0, jpg.size() / 2)}}) {
     std::string m;
-    EXPECT_EQ(test_util::stderrOf([&] { m = inputError([&] { readImage(writeFile(name, bytes)); }); }), "") << name;
+    EXPECT_EQ(stderrOf([&] { m = inputError([&] { readImage(writeFile(name, bytes)); }); }), "") << name;
     EXPECT_TRUE(has(m, name + ": cannot decode image: ")) << name;
   }
 }
@@ -257,7 +234,7 @@ TEST(ReadImage, RefusesMissingEmptyAndUnknownFiles) {
   EXPECT_TRUE(has(inputError([&] { readImage(writeFile("empty.png", "")); }),
                   "empty.png: cannot decode image: the file is empty"));
   EXPECT_TRUE(has(inputError([&] { readImage("/nonexistent/a.png"); }), "/nonexistent/a.png: cannot read image"));
-  EXPECT_TRUE(has(inputError([&] { readImage(test_util::testDir()); }), test_util::testDir().string()));
+  EXPECT_TRUE(has(inputError([&] { readImage(tmpRoot()); }), tmpRoot().string()));
 }
 
 TEST(ReadImage, AcceptsEveryImageOfTheRealDatasets) {

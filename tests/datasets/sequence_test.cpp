@@ -5,23 +5,25 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "common/error.h"
 #include "datasets/sequence.h"
-#include "tests/datasets/test_util.h"
+#include "tests/datasets/input_error.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::datasets {
 namespace {
 namespace fs = std::filesystem;
 
-using test_util::has;
-using test_util::inputError;
+using ratvision::testing::has;
+using ratvision::testing::inputError;
+using ratvision::testing::slurp;
+using ratvision::testing::stderrOf;
 
-fs::path freshDir(const std::string& name) { return test_util::freshDir("seq_" + name); }
+fs::path freshDir(const std::string& name) { return ratvision::testing::freshDir("seq_" + name); }
 
 TEST(NaturalLess, OrdersDigitRunsByValue) {
   EXPECT_TRUE(naturalLess("img2.png", "img10.png"));
@@ -103,11 +105,6 @@ TEST(Video, ReadsFramesInOrderAndSeeksBack) {
   EXPECT_THROW(openVideo(d / "missing.avi"), Error);
 }
 
-std::string readBytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 // A 5-frame MJPEG AVI of 32x16 frames with grey levels 20, 60, ..., 180.
 fs::path writeClip(const fs::path& file) {
   cv::VideoWriter writer(file.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
@@ -122,7 +119,7 @@ TEST(Video, EachBadFrameIsReportedWithItsOwnNumber) {
   // The file cut inside frame 2: its header still promises 5 frames. A caller
   // that skips bad frames asks for 2, 3 and 4 in turn.
   fs::path d = freshDir("video_cut");
-  const std::string bytes = readBytes(writeClip(d / "clip.avi"));
+  const std::string bytes = slurp(writeClip(d / "clip.avi"));
   const size_t frame2 = bytes.find("00dc", bytes.find("00dc", bytes.find("00dc") + 4) + 4);
   ASSERT_NE(frame2, std::string::npos);
   std::ofstream(d / "cut.avi", std::ios::binary) << bytes.substr(0, frame2 + 28);
@@ -144,7 +141,7 @@ TEST(Video, FileThatIsNotAVideoIsOneInputError) {
   for (const char* name : {"notes.txt", "noise.avi"}) {
     std::string m;
     // With CAP_ANY, GStreamer and the image-sequence backend print their failures.
-    EXPECT_EQ(test_util::stderrOf([&] { m = inputError([&] { openVideo(d / name); }); }), "") << name;
+    EXPECT_EQ(stderrOf([&] { m = inputError([&] { openVideo(d / name); }); }), "") << name;
     EXPECT_TRUE(has(m, (d / name).string() + ": cannot open video")) << name;
   }
 }

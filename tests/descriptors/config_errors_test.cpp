@@ -6,18 +6,19 @@
 #include "descriptors/descriptor.h"
 #include "descriptors/intensity_profile.h"
 #include "descriptors/presets.h"
-#include "tests/common/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::descriptors {
 namespace {
 
-using test_util::TempDir;
+using ratvision::testing::freshDir;
+using ratvision::testing::writeFile;
 
-// The config error of loading `text` as a config file and creating its
-// descriptor, or "" when both succeed.
-std::string configFileError(const TempDir& dir, const std::string& text) {
+// The config error of loading `text` as the config file `folder`/my.json
+// and creating its descriptor, or "" when both succeed.
+std::string configFileError(const std::string& folder, const std::string& text) {
   try {
-    const Preset p = loadConfigFile(dir.write("my.json", text));
+    const Preset p = loadConfigFile(writeFile(folder + "/my.json", text));
     Descriptor::create(p.descriptor, p.options, p.where);
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kConfig);
@@ -37,14 +38,15 @@ std::string createError(const std::string& name, const Json& options, const std:
 }
 
 TEST(ConfigErrors, OptionErrorsNameTheConfigFile) {
-  TempDir dir("config_errors_file");
-  const std::string path = (dir.path() / "my.json").string();
+  const std::string dir = "config_errors_file";
+  const std::string path = (freshDir(dir) / "my.json").string();
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "intensity_profile", "options": {"vt_shift_match": -1}})"),
             path + ": intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 19]");
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "orb", "options": {"nfeatures": "many"}})"),
             path + ": orb: key 'nfeatures' must be an integer, got \"many\"");
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "sift"})").rfind(path + ": unknown descriptor 'sift'; valid", 0), 0u);
-  EXPECT_EQ(loadConfigFile(dir.write("ok.json", R"({"descriptor": "orb"})")).where, (dir.path() / "ok.json").string());
+  const auto ok = writeFile(dir + "/ok.json", R"({"descriptor": "orb"})");
+  EXPECT_EQ(loadConfigFile(ok).where, ok.string());
   // Without a `where`, as before: the descriptor alone.
   EXPECT_EQ(createError("intensity_profile", {{"vt_shift_match", -1}}),
             "intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 19]");
@@ -61,8 +63,8 @@ TEST(ConfigErrors, BuiltinPresetsNameTheirFile) {
 }
 
 TEST(ConfigErrors, ConfigFileValuesThatDoNotFit) {
-  TempDir dir("config_errors_values");
-  const std::string path = (dir.path() / "my.json").string();
+  const std::string dir = "config_errors_values";
+  const std::string path = (freshDir(dir) / "my.json").string();
   const std::string wrapped =
       configFileError(dir, R"({"descriptor": "intensity_profile", "options": {"template_x_size": 4294967356}})");
   EXPECT_EQ(wrapped.rfind(path + ": intensity_profile: key 'template_x_size' = 4294967356 is outside", 0), 0u)

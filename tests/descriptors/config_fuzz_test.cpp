@@ -14,7 +14,7 @@
 #include "common/file_io.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
-#include "tests/common/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -94,9 +94,12 @@ class Mutator {
                                               "2147483647", "2147483648", "-2147483649", "9223372036854775808",
                                               "-9223372036854775809", "1e308", "3.0", "29", "30", "1024",
                                               "4097"}));
-      case 6:  // long string values
-        return replaceValue(std::move(s), "\"" + std::string(pick(std::vector<size_t>{100, 10000, 300000}),
-                                                             static_cast<char>('a' + below(26))) + "\"");
+      case 6: {  // long string values
+        // Named, not a temporary: GCC 12 -O3 sees a false -Wrestrict in "\"" + std::string(...).
+        const std::string value(pick(std::vector<size_t>{100, 10000, 300000}),
+                                static_cast<char>('a' + below(26)));
+        return replaceValue(std::move(s), "\"" + value + "\"");
+      }
       case 7: {  // a long key (or one with an escaped newline) after a random '{'
         const size_t brace = s.find('{', upTo(s.size()));
         if (brace == std::string::npos) return s;
@@ -138,7 +141,6 @@ class Mutator {
 TEST(ConfigFuzz, EveryOutcomeIsADescriptorOrAShortOneLineError) {
   const std::vector<PresetText> presets = presetTexts();
   ASSERT_EQ(presets.size(), builtinPresets().size());
-  test_util::TempDir dir("config_fuzz");
   Mutator mutator(kSeed);
   int created = 0, errors = 0;
   size_t longest = 0;
@@ -146,7 +148,7 @@ TEST(ConfigFuzz, EveryOutcomeIsADescriptorOrAShortOneLineError) {
     for (int i = 0; i < kIterationsPerPreset; ++i) {
       const std::string text = mutator.mutate(preset.text);
       const std::string where = preset.name + " #" + std::to_string(i) + ": " + abbreviate(text, 120);
-      const auto path = dir.write("case.json", text);
+      const auto path = ratvision::testing::writeFile("config_fuzz.json", text);
       try {
         const Preset p = loadConfigFile(path);
         const auto d = Descriptor::create(p.descriptor, p.options, p.where);
