@@ -219,3 +219,26 @@ TEST(BadInput, SkippedBadFramesAreListedByNumber) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(BadInput, WhatLibrariesPrintStaysOffStderr) {
+  // A JPEG with its structure whole but 300 bytes cut from the middle of its
+  // compressed data: libjpeg decodes it with concealment and prints warnings.
+  std::string jpg = jpegOf(inputs().world / "frame_000001.png");
+  const size_t scan = jpg.find("\xff\xda");
+  ASSERT_NE(scan, std::string::npos);
+  const size_t mid = (scan + jpg.size()) / 2;
+  jpg.erase(mid, 300);
+  const std::string file = put("corrupt_data.jpg", jpg).string();
+  const std::string args = "describe " + file + " --descriptor intensity_profile --out ";
+  // The premise: with library output kept, libjpeg does print.
+  Result r = run(args + fresh("noisy").string(), "RATVISION_LIBRARY_STDERR=1");
+  ASSERT_NE(r.err.find("JPEG"), std::string::npos) << r.err;
+  // By default nothing of it reaches stderr.
+  r = run(args + fresh("quiet").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+}  // namespace
