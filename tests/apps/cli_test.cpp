@@ -142,6 +142,21 @@ TEST(Cli, UndecodableImageFailsOrIsSkipped) {
   EXPECT_EQ(j["bad_frames"][0]["frame"], 60);
 }
 
+TEST(Cli, RowsWithinTheGapAreIgnoredCountedAndReported) {
+  const fs::path frames = framesFolder("gap_frames", 60);
+  const fs::path gt = kTmp / "gap_gt.csv";
+  std::ofstream(gt) << "55,1\n40,1\n52,2\n";  // 40-1 and 52-2 lie within the gap of 50
+  const fs::path out = fresh("gap_out");
+  Result r = run("bench --preset kyprou2009_indoor --images " + frames.string() + " --gt " + gt.string() + " --out " +
+                 out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: 2 rows of " + gt.string() + " are within the min gap of 50 frames"), std::string::npos)
+      << r.err;
+  const Json j = Json::parse(slurp(out / "results.json"));
+  EXPECT_EQ(j["dataset"]["ground_truth"]["ignored_within_gap"], 2);
+  EXPECT_EQ(j["dataset"]["ground_truth"]["pairs"], 1);
+}
+
 TEST(Cli, BadGroundTruthRows) {
   const fs::path frames = framesFolder("gt_frames", 60);
   const fs::path out = fresh("gt_out");
