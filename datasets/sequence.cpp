@@ -146,12 +146,13 @@ std::unique_ptr<Sequence> openImageFolder(const fs::path& dir, size_t max_pixels
   if (!fs::is_directory(dir, ec)) throwInput(dir.string() + ": image folder does not exist");
   std::vector<fs::path> files;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!isImageFile(it->path())) continue;  // a dangling editor lock file is none of our business
     std::error_code status_ec;
     const bool regular = it->is_regular_file(status_ec);
     if (status_ec) {
       throwInput(it->path().string() + ": cannot read the file's status (" + status_ec.message() + ")");
     }
-    if (regular && isImageFile(it->path())) files.push_back(it->path());
+    if (regular) files.push_back(it->path());
   }
   if (ec) throwInput(dir.string() + ": cannot list image folder (" + ec.message() + ")");
   if (files.empty()) throwInput(dir.string() + ": image folder has no images (png, jpg, pgm, bmp, ...)");

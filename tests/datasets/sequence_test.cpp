@@ -160,11 +160,19 @@ TEST(ImageFolder, SymlinkLoopIsAnInputErrorNamingTheEntry) {
   fs::create_symlink(d / "loop.png", d / "loop.png");  // points at itself
   EXPECT_TRUE(has(inputError([&] { openImageFolder(d); }), (d / "loop.png").string() + ": cannot read the file's status"));
   fs::remove(d / "loop.png");
-  fs::create_symlink("loop_b", d / "loop_a");  // a two-step loop, not named like an image
-  fs::create_symlink("loop_a", d / "loop_b");
+  fs::create_symlink("b.png", d / "c.png");  // a two-step loop of images
+  fs::create_symlink("c.png", d / "b.png");
   const std::string m = inputError([&] { openImageFolder(d); });
-  EXPECT_TRUE(has(m, d.string() + "/loop_")) << m;
+  EXPECT_TRUE(has(m, d.string() + "/b.png") || has(m, d.string() + "/c.png")) << m;
   EXPECT_TRUE(has(m, "cannot read the file's status"));
+  fs::remove(d / "b.png");
+  EXPECT_TRUE(has(inputError([&] { openImageFolder(d); }), (d / "c.png").string()));  // dangling: a missing image
+  fs::remove(d / "c.png");
+  // Entries not named like images are not looked at: a loop, an editor's dangling lock file.
+  fs::create_symlink("loop_b", d / "loop_a");
+  fs::create_symlink("loop_a", d / "loop_b");
+  fs::create_symlink("nobody@host.1234", d / ".#notes.txt");
+  EXPECT_EQ(openImageFolder(d)->size(), 1u);
 }
 
 TEST(ImageFolder, FolderThatCannotBeListedIsAnInputError) {
