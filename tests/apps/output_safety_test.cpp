@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -46,10 +47,11 @@ std::vector<fs::path> tempFolders(const fs::path& parent) {
 }
 
 // A tiny synthetic world (about 90 frames) and one descriptor: a run takes
-// well under a second.
-std::string tinyBench(const fs::path& out) {
-  const fs::path world = tmpRoot() / "tiny_world.json", ip = tmpRoot() / "ip.json";
-  std::ofstream(world, std::ios::trunc) << R"({"width": 160, "height": 120, "speed": 0.6})";
+// well under a second. `world_json` gives another world.
+std::string tinyBench(const fs::path& out, const std::string& world_json = R"({"width": 160, "height": 120, "speed": 0.6})") {
+  const fs::path world = tmpRoot() / ("world_" + std::to_string(std::hash<std::string>{}(world_json)) + ".json");
+  const fs::path ip = tmpRoot() / "ip.json";
+  std::ofstream(world, std::ios::trunc) << world_json;
   std::ofstream(ip, std::ios::trunc) << R"({"descriptor": "intensity_profile"})";
   return "bench --quiet --synth-config " + world.string() + " --config " + ip.string() + " --out " + out.string();
 }
@@ -183,8 +185,10 @@ std::pair<int, int> concurrently(const std::string& a, const std::string& b, con
 }
 
 TEST(OutputSafety, OfTwoConcurrentRunsToOneFolderExactlyOneSucceeds) {
+  // Runs of about 2 s (2,664 frames): both pass their start checks long
+  // before either commits, so they really race.
   const fs::path parent = fresh("race"), out = parent / "run";
-  const std::string args = tinyBench(out);
+  const std::string args = tinyBench(out, R"({"width": 160, "height": 120, "laps": 6})");
   auto [a, b] = concurrently(args, args);
   EXPECT_EQ(std::min(a, b), 0);
   EXPECT_EQ(std::max(a, b), 5);
