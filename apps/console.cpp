@@ -9,11 +9,18 @@
 
 #include <opencv2/core/utils/logger.hpp>
 
+#include "common/error.h"
+
 namespace ratvision::apps {
 namespace {
 std::FILE* g_err = nullptr;
 
-std::string shown(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
+// The whole text as a finite or infinite double, nothing left over.
+bool parseNumber(const std::string& text, double& v) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  return !text.empty() && ec == std::errc() && ptr == end;
+}
 }  // namespace
 
 std::FILE* userErr() { return g_err ? g_err : stderr; }
@@ -34,20 +41,6 @@ void silenceLibraryOutput() {
   g_err = err;
 }
 
-std::string oneLine(const std::string& message, size_t max) {
-  std::string s;
-  for (char c : message) {
-    if (c == '\n' || c == '\r' || c == '\t') {
-      if (!s.empty() && s.back() != ' ') s += ' ';
-    } else {
-      s += c;
-    }
-  }
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  if (s.size() > max) s = s.substr(0, max - 3) + "...";
-  return s;
-}
-
 CLI::Validator integerIn(long long lo, long long hi) {
   const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   return CLI::Validator(
@@ -56,7 +49,7 @@ CLI::Validator integerIn(long long lo, long long hi) {
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(text.data(), end, v);
         if (text.empty() || ec != std::errc() || ptr != end || v < lo || v > hi) {
-          return "'" + shown(text) + "' is not an integer in " + range;
+          return "'" + abbreviate(text) + "' is not an integer in " + range;
         }
         return "";
       },
@@ -69,10 +62,8 @@ CLI::Validator positiveNumber(double hi) {
   return CLI::Validator(
       [hi, bound = std::string(limit)](std::string& text) -> std::string {
         double v = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v) || v <= 0 || v > hi) {
-          return "'" + shown(text) + "' is not a number in (0, " + bound + "]";
+        if (!parseNumber(text, v) || !std::isfinite(v) || v <= 0 || v > hi) {
+          return "'" + abbreviate(text) + "' is not a number in (0, " + bound + "]";
         }
         return "";
       },
@@ -83,10 +74,8 @@ CLI::Validator headingDegrees() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
         double v = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        const bool ok = !text.empty() && ec == std::errc() && ptr == end && (v == -1.0 || (v >= 0 && v <= 180));
-        return ok ? "" : "'" + shown(text) + "' is not a heading tolerance in [0, 180] degrees or -1 (ignore)";
+        const bool ok = parseNumber(text, v) && (v == -1.0 || (v >= 0 && v <= 180));
+        return ok ? "" : "'" + abbreviate(text) + "' is not a heading tolerance in [0, 180] degrees or -1 (ignore)";
       },
       "DEGREES");
 }

@@ -14,9 +14,6 @@ namespace ratvision::apps {
 std::FILE* userErr();
 void silenceLibraryOutput();
 
-/// A message as one line: newlines become spaces, cut to `max` characters.
-std::string oneLine(const std::string& message, size_t max = 400);
-
 /// Validators for numeric flags, checked on the text before conversion, so
 /// that `-1` or `18446744073709551616` never wraps into a huge unsigned.
 CLI::Validator integerIn(long long lo, long long hi);

@@ -14,6 +14,8 @@
 
 namespace {
 
+// Messages are cut here; abbreviate() also shows a library's newlines as '?'.
+constexpr size_t kMaxMessage = 400;
 constexpr const char* kCommands[] = {"bench", "synth", "describe", "presets"};
 
 // The first argument that is not an option names the command; CLI11 would
@@ -54,7 +56,7 @@ int main(int argc, char** argv) {
   try {
     if (const std::string bad = unknownCommand(argc, argv); !bad.empty()) {
       std::fprintf(err, "ratvision: usage error: unknown command '%s'; commands: bench, synth, describe, presets\n",
-                   apps::oneLine(bad, 80).c_str());
+                   abbreviate(bad).c_str());
       return 2;
     }
     if (argc == 1) {
@@ -72,13 +74,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // Every usage error is one line (CLI11 itself adds "Run with --help").
-    std::fprintf(err, "ratvision: usage error: %s (see --help)\n", apps::oneLine(e.what()).c_str());
+    std::fprintf(err, "ratvision: usage error: %s (see --help)\n", abbreviate(e.what(), kMaxMessage).c_str());
     return 2;
   } catch (const Error& e) {
-    std::fprintf(err, "ratvision: error: %s\n", apps::oneLine(e.what()).c_str());
+    std::fprintf(err, "ratvision: error: %s\n", abbreviate(e.what(), kMaxMessage).c_str());
     return static_cast<int>(e.kind());
   } catch (const std::exception& e) {
-    std::fprintf(err, "ratvision: internal error: %s\n", apps::oneLine(e.what()).c_str());
+    std::fprintf(err, "ratvision: internal error: %s\n", abbreviate(e.what(), kMaxMessage).c_str());
     return 1;
   }
   return 0;
