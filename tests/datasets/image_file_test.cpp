@@ -13,6 +13,7 @@
 #include "common/error.h"
 #include "tests/datasets/input_error.h"
 #include "tests/support/crafted_images.h"
+#include "tests/support/shared_data.h"
 #include "tests/support/temp_dir.h"
 
 namespace ratvision::datasets {
@@ -239,19 +240,19 @@ TEST(ReadImage, RefusesMissingEmptyAndUnknownFiles) {
 
 TEST(ReadImage, AcceptsEveryImageOfTheRealDatasets) {
   // Real camera JPEGs and PNGs written by other tools must pass the checks.
-  const fs::path root(RATVISION_SHARED_DATA);
-  if (!fs::is_directory(root)) GTEST_SKIP() << "no shared data at " << root;
+  const fs::path root = testing::sharedData();
+  RATVISION_REQUIRE_SHARED_DATA(root);
   size_t n = 0;
   for (const char* folder : {"corridor-160x120/ref", "corridor-160x120/query", "nordland-64x32/summer",
                              "nordland-64x32/winter"}) {
-    if (!fs::is_directory(root / folder)) continue;
+    RATVISION_REQUIRE_SHARED_DATA(root / folder);
     for (const auto& entry : fs::directory_iterator(root / folder)) {
       const cv::Mat image = readImage(entry.path());
       EXPECT_EQ(image.depth(), CV_8U) << entry.path();
       ++n;
     }
   }
-  if (n == 0) GTEST_SKIP() << "no images under " << root;
+  EXPECT_GT(n, 0u) << "no images under " << root;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "datasets/sequence.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
+#include "tests/support/shared_data.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -335,10 +336,9 @@ TEST(GaborGrid, StagesShowInputLayersAndGrids) {
 }
 
 TEST(GaborGrid, CorridorFramesCarryInformation) {
-  const std::filesystem::path root =
-      std::filesystem::path(RATVISION_SHARED_DATA) / "corridor-160x120";
-  if (!std::filesystem::exists(root / "ref") || !std::filesystem::exists(root / "query"))
-    GTEST_SKIP() << "shared data not found at " << root << "; skipping the real-frame check";
+  const std::filesystem::path root = testing::sharedData("corridor-160x120");
+  RATVISION_REQUIRE_SHARED_DATA(root / "ref");
+  RATVISION_REQUIRE_SHARED_DATA(root / "query");
   const GaborGrid g = make();
   size_t frames = 0, blank = 0, units = 0;
   double activity = 0;

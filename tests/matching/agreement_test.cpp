@@ -13,6 +13,7 @@
 #include "descriptors/presets.h"
 #include "matching/local_view.h"
 #include "matching/template_store.h"
+#include "tests/support/shared_data.h"
 
 namespace ratvision::matching {
 namespace {
@@ -68,8 +69,8 @@ TEST(FastPathAgreement, SyntheticSequence) {
 }
 
 TEST(FastPathAgreement, Nordland) {
-  const fs::path root = fs::path(RATVISION_SHARED_DATA) / "nordland-64x32";
-  if (!fs::is_directory(root)) GTEST_SKIP() << "no real data at " << root;
+  const fs::path root = testing::sharedData("nordland-64x32");
+  RATVISION_REQUIRE_SHARED_DATA(root);
   auto summer = datasets::openImageFolder(root / "summer");
   auto winter = datasets::openImageFolder(root / "winter");
   auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
