@@ -105,6 +105,22 @@ TEST(SyntheticWorld, ImagesAreBgrAtTheRequestedResolution) {
   std::vector<cv::Mat> ch;
   cv::split(def, ch);
   EXPECT_GT(cv::norm(ch[0], ch[2], cv::NORM_L1) / def.total(), 5.0);
+  // Channel order is B, G, R: without noise, the top row is ceiling (BGR
+  // 215, 210, 205 times the fog factor) and the bottom row is floor tiles
+  // (BGR 100, 120, 140 times fog and tile shade), so blue leads at the top
+  // and red at the bottom, in the ratios of those base colours (truncation
+  // to integers moves each ratio by less than 1/100 here). The middle
+  // columns of frame 0 look down the corridor, so their top row is ceiling.
+  const cv::Mat clean = SyntheticWorld(quiet()).render(0);
+  for (int c = clean.cols / 2 - 20; c <= clean.cols / 2 + 20; c += 5) {
+    const cv::Vec3b top = clean.at<cv::Vec3b>(0, c), bottom = clean.at<cv::Vec3b>(clean.rows - 1, c);
+    ASSERT_GT(top[0], top[1]) << "column " << c;
+    ASSERT_GT(top[1], top[2]) << "column " << c;
+    EXPECT_NEAR(static_cast<double>(top[0]) / top[2], 215.0 / 205.0, 0.01) << "column " << c;
+    ASSERT_LT(bottom[0], bottom[1]) << "column " << c;
+    ASSERT_LT(bottom[1], bottom[2]) << "column " << c;
+    EXPECT_NEAR(static_cast<double>(bottom[2]) / bottom[0], 140.0 / 100.0, 0.02) << "column " << c;
+  }
 }
 
 TEST(SyntheticWorld, SameSeedGivesSameBytesInAnyRenderOrder) {
