@@ -80,5 +80,31 @@ TEST(Csv, HugeFieldsAreCutInMessages) {
   EXPECT_TRUE(has(m, "big.csv:1: frame index 1e300 is beyond the sequence (1 frames)"));
 }
 
+TEST(Csv, IndicesAreWholeNumbersBelowTheFrameCount) {
+  // 3 frames: index 2 is the last one, 3 is beyond; 1.0 is a whole number,
+  // 1.5 is not and is refused rather than truncated to 1.
+  GroundTruth gt = loadMatchList(writeFile("idx_ok.csv", "2,2\n1.0,0\n"), 3, 3);
+  EXPECT_TRUE(gt.contains(2, 2));
+  EXPECT_TRUE(gt.contains(1, 0));
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(writeFile("idx_end.csv", "3,0\n"), 3, 3); }),
+                  "idx_end.csv:1: query index 3 is beyond the sequence (3 frames)"));
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(writeFile("idx_ref_end.csv", "0,3\n"), 3, 3); }),
+                  "idx_ref_end.csv:1: ref index 3 is beyond the sequence (3 frames)"));
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(writeFile("idx_frac.csv", "0,0\n1.5,0\n"), 3, 3); }),
+                  "idx_frac.csv:2: query index '1.5' must be a non-negative integer"));
+}
+
+TEST(Csv, OnlyTheFirstRowCanBeAHeader) {
+  // A later non-numeric row is an error naming its line, not a second header.
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(writeFile("late_header.csv", "query,ref\n0,1\nquery,ref\n"), 3, 3); }),
+                  "late_header.csv:3: column 1 'query' is not a number"));
+}
+
+TEST(Csv, PairListedTwiceCountsOnce) {
+  GroundTruth gt = loadMatchList(writeFile("twice.csv", "0,1\n0,1\n0,2\n"), 3, 3);
+  EXPECT_EQ(gt.numPairs(), 2u);
+  EXPECT_EQ(gt.refsOf(0).size(), 2u);
+}
+
 }  // namespace
 }  // namespace ratvision::datasets
