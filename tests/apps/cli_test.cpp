@@ -2,8 +2,14 @@
 // and one-line errors for bad input, and no half-written run folder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -42,6 +48,155 @@ fs::path framesFolder(const std::string& name, int n) {
   return d;
 }
 
+// The data lines of a CSV file, split at commas (the header dropped).
+std::vector<std::vector<std::string>> csvRows(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(slurp(path));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> fields;
+    std::istringstream l(line);
+    for (std::string f; std::getline(l, f, ',');) fields.push_back(f);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// The default world's revisits, as `synth` writes them: (later, earlier)
+// pairs at radius 0.5 m, heading 45 degrees, gap 50, the ground truth of
+// the default bench.
+const std::map<size_t, std::set<size_t>>& defaultWorldRevisits() {
+  static const std::map<size_t, std::set<size_t>> gt = [] {
+    const fs::path d = fresh("default_world");
+    Result r = run("synth --out " + d.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::map<size_t, std::set<size_t>> out;
+    for (const auto& row : csvRows(d / "ground_truth.csv"))
+      out[std::stoul(row[0])].insert(std::stoul(row[1]));
+    fs::remove_all(d);
+    return out;
+  }();
+  return gt;
+}
+
+// Recomputes every metric of one run of a one-sequence benchmark from its
+// matches.csv, pr.csv and templates.csv and the ground truth, with plain
+// loops (no project code), and compares with results.json.
+void expectMetricsFromTheFiles(const Json& run,
+                               const fs::path& folder,
+                               const std::map<size_t, std::set<size_t>>& gt,
+                               size_t frames,
+                               size_t gap) {
+  auto isTrue = [&](size_t q, size_t r) { return gt.count(q) && gt.at(q).count(r); };
+  auto refEnd = [&](size_t t) { return t > gap ? t - gap : 0; };
+  auto reachable = [&](size_t t) { return gt.count(t) && *gt.at(t).begin() < refEnd(t); };
+  size_t with_gt = 0;
+  for (size_t t = 0; t < frames; ++t) with_gt += reachable(t);
+
+  // Retrieval: the ranked refs of each query.
+  std::map<size_t, std::vector<std::pair<size_t, double>>> ranked;
+  for (const auto& row : csvRows(folder / "matches.csv")) {
+    const size_t q = std::stoul(row[0]), rank = std::stoul(row[1]), ref = std::stoul(row[2]);
+    auto& list = ranked[q];
+    ASSERT_EQ(rank, list.size() + 1) << "query " << q;
+    ASSERT_LT(ref, refEnd(q)) << "query " << q << " matched a frame within the gap";
+    list.push_back({ref, std::stod(row[3])});
+  }
+  const Json& jr = run["retrieval"];
+  for (size_t k : {1, 5, 10}) {
+    size_t hits = 0;
+    for (const auto& [q, list] : ranked) {
+      bool hit = false;
+      for (size_t i = 0; i < list.size() && i < k; ++i) hit = hit || isTrue(q, list[i].first);
+      hits += hit;
+    }
+    EXPECT_DOUBLE_EQ(jr["recall_at_" + std::to_string(k)].get<double>(),
+                     double(hits) / double(with_gt))
+        << k;
+  }
+  EXPECT_EQ(jr["queries"].get<size_t>(), ranked.size());
+  EXPECT_EQ(jr["queries_with_gt"].get<size_t>(), with_gt);
+  // The operating point is the descriptor's own threshold option.
+  const Json& o = run["options"];
+  const double threshold = o.contains("vt_match_threshold") ? o["vt_match_threshold"].get<double>()
+                           : o.contains("d_max")            ? o["d_max"].get<double>()
+                                                            : o["match_threshold"].get<double>();
+  EXPECT_EQ(jr["threshold"].get<double>(), threshold);
+  size_t tp_at = 0, fp_at = 0;
+  std::set<double> distances;
+  for (const auto& [q, list] : ranked) {
+    distances.insert(list[0].second);
+    if (list[0].second <= threshold) (isTrue(q, list[0].first) ? tp_at : fp_at)++;
+  }
+  EXPECT_DOUBLE_EQ(jr["precision_at_threshold"].get<double>(),
+                   tp_at + fp_at ? double(tp_at) / (tp_at + fp_at) : 0.0);
+  EXPECT_DOUBLE_EQ(jr["recall_at_threshold"].get<double>(), double(tp_at) / double(with_gt));
+  // pr.csv: one point per distinct best distance; AUC from (0, first precision).
+  const auto pr = csvRows(folder / "pr.csv");
+  ASSERT_EQ(pr.size(), distances.size());
+  size_t i = 0;
+  double auc = 0, prev_r = 0, prev_p = 0, r100 = 0, f1 = 0;
+  for (double d : distances) {
+    size_t tp = 0, fp = 0;
+    for (const auto& [q, list] : ranked)
+      if (list[0].second <= d) (isTrue(q, list[0].first) ? tp : fp)++;
+    const double p = double(tp) / double(tp + fp), r = double(tp) / double(with_gt);
+    EXPECT_EQ(std::stod(pr[i][0]), d) << i;
+    EXPECT_DOUBLE_EQ(std::stod(pr[i][1]), p) << i;
+    EXPECT_DOUBLE_EQ(std::stod(pr[i][2]), r) << i;
+    if (i == 0) prev_p = p;
+    auc += (r - prev_r) * (p + prev_p) / 2;
+    prev_r = r;
+    prev_p = p;
+    if (fp == 0) r100 = r;
+    if (p + r > 0) f1 = std::max(f1, 2 * p * r / (p + r));
+    ++i;
+  }
+  EXPECT_NEAR(jr["auc"].get<double>(), auc, 1e-9);
+  EXPECT_DOUBLE_EQ(jr["r_at_100p"].get<double>(), r100);
+  EXPECT_NEAR(jr["max_f1"].get<double>(), f1, 1e-12);
+
+  // Learning: a frame claims a loop when it matches a template created more
+  // than `gap` frames earlier; the claim is true when a ground-truth ref
+  // before t - gap was assigned the same template.
+  std::map<size_t, size_t> created, assigned;
+  size_t expected = 0, tp = 0, fp = 0, fn = 0, templates = 0, blank = 0;
+  for (const auto& row : csvRows(folder / "templates.csv")) {
+    const size_t t = std::stoul(row[0]);
+    const bool due = reachable(t);
+    expected += due;
+    if (row[2] == "blank") {
+      ++blank;
+      fn += due;
+      continue;
+    }
+    const size_t id = std::stoul(row[1]);
+    assigned[t] = id;
+    if (row[2] == "new") {
+      created[id] = t;
+      ++templates;
+      fn += due;
+      continue;
+    }
+    bool claim = t - created.at(id) > gap, correct = false;
+    for (size_t r = 0; claim && r < refEnd(t); ++r)
+      correct = correct || (isTrue(t, r) && assigned.at(r) == id);
+    if (claim) (correct ? tp : fp)++;
+    fn += due && !correct;
+  }
+  const Json& jl = run["learning"];
+  EXPECT_EQ(jl["expected"].get<size_t>(), expected);
+  EXPECT_EQ(jl["tp"].get<size_t>(), tp);
+  EXPECT_EQ(jl["fp"].get<size_t>(), fp);
+  EXPECT_EQ(jl["fn"].get<size_t>(), fn);
+  EXPECT_EQ(jl["templates"].get<size_t>(), templates);
+  EXPECT_EQ(jl["blank_frames"].get<size_t>(), blank);
+  EXPECT_DOUBLE_EQ(jl["precision"].get<double>(), double(tp) / double(tp + fp));
+  EXPECT_DOUBLE_EQ(jl["recall"].get<double>(), double(tp) / double(expected));
+}
+
 TEST(Cli, DefaultBenchWritesACompleteRunFolder) {
   const fs::path out = fresh("default_run");
   Result r = run("bench --quiet --out " + out.string());
@@ -50,20 +205,25 @@ TEST(Cli, DefaultBenchWritesACompleteRunFolder) {
   const Json j = Json::parse(slurp(out / "results.json"));
   ASSERT_TRUE(j["runs"].is_array());
   ASSERT_GE(j["runs"].size(), 2u);
+  const auto& gt = defaultWorldRevisits();
+  size_t pairs = 0;
+  for (const auto& [q, refs] : gt) pairs += refs.size();
+  ASSERT_EQ(j["dataset"]["ground_truth"]["pairs"].get<size_t>(), pairs);  // the same ground truth
+  const size_t frames = j["num_queries"].get<size_t>(), gap = j["config"]["min_gap"].get<size_t>();
+  EXPECT_EQ(j["num_refs"].get<size_t>(), frames);  // one sequence
+  EXPECT_EQ(gap, 50u);
   for (const auto& run : j["runs"]) {
-    for (const char* k : {"descriptor", "preset", "retrieval", "learning", "folder"}) EXPECT_TRUE(run.contains(k)) << k;
-    for (const char* k : {"auc", "r_at_100p", "recall_at_1", "recall_at_5", "recall_at_10", "max_f1"})
-      EXPECT_TRUE(run["retrieval"][k].is_number()) << k;
-    const auto& l = run["learning"];
-    EXPECT_EQ(l["tp"].get<int>() + l["fn"].get<int>(), l["expected"].get<int>());
-    EXPECT_GT(l["templates"].get<int>(), 0);
+    SCOPED_TRACE(run["label"].get<std::string>());
+    for (const char* k : {"descriptor", "preset", "retrieval", "learning", "folder"})
+      EXPECT_TRUE(run.contains(k)) << k;
     const fs::path f = out / run["folder"].get<std::string>();
     for (const char* file : {"matches.csv", "pr.csv", "templates.csv", "templates.png", "distance.png"})
       EXPECT_TRUE(fs::exists(f / file)) << f / file;
+    expectMetricsFromTheFiles(run, f, gt, frames, gap);
+    EXPECT_EQ(csvRows(f / "templates.csv").size(), frames);  // every frame decoded, one event each
   }
   for (const char* file : {"pr.png", "templates.png", "distance.png"}) EXPECT_TRUE(fs::exists(out / file));
   EXPECT_EQ(j["dataset"]["source"], "synthetic");
-  EXPECT_TRUE(j["config"].contains("min_gap"));
   EXPECT_TRUE(j["software"].contains("opencv"));
   EXPECT_TRUE(j.contains("command_line"));
   // The default descriptor finds loops on the default world.

@@ -327,24 +327,28 @@ TEST(EvaluateLearning, MatchesBruteForceOnRandomData) {
       events.push_back(ev(t, id, is_new));
       assigned.push_back(id);
     }
-    size_t expected = 0, tp = 0, fp = 0;
+    size_t expected = 0, tp = 0, fp = 0, fn = 0;
     for (uint32_t t = 0; t < n; ++t) {
       bool reach = false;
       for (uint32_t r = 0; r < t; ++r) reach = reach || (t - r > gap && gt.contains(t, r));
       expected += reach;
       const uint32_t k = assigned[t];
-      if (events[t].is_new || t - created_at[k] <= gap) continue;
+      if (events[t].is_new || t - created_at[k] <= gap) {
+        fn += reach;  // a reachable loop with no claim is missed
+        continue;
+      }
       bool ok = false;
       for (uint32_t f = 0; f < t; ++f) {
         ok = ok || (assigned[f] == k && t - f > gap && gt.contains(t, f));
       }
       (ok ? tp : fp)++;
+      fn += reach && !ok;  // a false claim misses the loop too
     }
     const LearningMetrics m = evaluateLearning(events, gt, gap);
     EXPECT_EQ(m.expected, expected);
     EXPECT_EQ(m.tp, tp);
     EXPECT_EQ(m.fp, fp);
-    EXPECT_EQ(m.fn, expected - tp);
+    EXPECT_EQ(m.fn, fn);  // counted frame by frame, not as expected - tp
     EXPECT_EQ(m.templates, created_at.size());
   }
 }

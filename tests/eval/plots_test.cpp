@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "matching/match.h"
 
 namespace ratvision::eval {
 namespace {
@@ -140,6 +142,59 @@ TEST(Plots, WritePngFailureIsAnOutputError) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kOutput);
   }
+}
+
+TEST(Plots, PrCurveStartsAtRecallZeroWithItsFirstPrecision) {
+  // One point (recall 0.5, precision 0.55): a flat segment from (0, 0.55).
+  // Plot area of 640x480: x 70..619, y 20..424, so precision 0.55 is row
+  // 20 + 404 - round(0.55 * 404) = 202 and recall 0.5 column 70 + round(274.5) = 345.
+  const cv::Mat3b img = renderPrCurves({{"one", {{1.0, 0.55, 0.5}}, 0.275}}, {640, 480});
+  const cv::Vec3b blue(180, 119, 31);
+  for (int x : {100, 150, 210, 300}) EXPECT_EQ(img(202, x), blue) << x;
+  // Nothing is drawn from (0, 1) in the top left corner.
+  EXPECT_EQ(countColour(img(cv::Rect(72, 22, 100, 100)), blue), 0u);
+}
+
+cv::Vec3b viridis(int level) {
+  cv::Mat1b l(1, 1, static_cast<uchar>(level));
+  cv::Mat3b c;
+  cv::applyColorMap(l, c, cv::COLORMAP_VIRIDIS);
+  return c(0, 0);
+}
+
+TEST(Plots, DistanceMatrixCellsHaveTheirLevelRowsAreQueriesColumnsRefs) {
+  // Finite min 0, max 5; level 255 (v - 0) / 5: 0 -> 0, 1 -> 51, 3 -> 153,
+  // 5 -> 255, +inf -> 255 (bright); NaN grey.
+  const cv::Mat1f d = (cv::Mat1f(2, 3) << 0, 1, 5, kNan, 3, INFINITY);
+  const cv::Rect rect = distanceMatrixRect(2, 3);
+  ASSERT_EQ(rect.width, 399);  // 3 columns enlarged by 400 / 3 = 133
+  ASSERT_EQ(rect.height, 266);
+  const cv::Mat3b img = renderDistanceMatrix(d);
+  auto cell = [&](int r, int c) { return img(rect.y + r * 133 + 66, rect.x + c * 133 + 66); };
+  EXPECT_EQ(cell(0, 0), viridis(0));
+  EXPECT_EQ(cell(0, 1), viridis(51));
+  EXPECT_EQ(cell(0, 2), viridis(255));
+  EXPECT_EQ(cell(1, 0), cv::Vec3b(128, 128, 128));
+  EXPECT_EQ(cell(1, 1), viridis(153));
+  EXPECT_EQ(cell(1, 2), viridis(255));
+}
+
+TEST(Plots, TemplatesDrawEachFrameAtItsTemplateInItsStatusColour) {
+  // f0 new T0, f1 new T1, f2 matches T0, f3 blank, f4 new T2. Axes frames
+  // 0..4, templates 0..2 over the area x 70..779, y 20..544 of 800x600:
+  // pixel (70 + round(f / 4 * 709), 544 - round(id / 2 * 524)).
+  const std::vector<LearningEvent> events = {{0, 0, true, INFINITY},
+                                             {1, 1, true, 0.5},
+                                             {2, 0, false, 0.1},
+                                             {3, matching::kBlankTemplate, false, INFINITY},
+                                             {4, 2, true, 0.5}};
+  const cv::Mat3b img = renderTemplates(events);
+  const cv::Vec3b orange(14, 127, 255), blue(180, 119, 31), grey(128, 128, 128);
+  EXPECT_EQ(img(544, 70), orange);   // f0 T0
+  EXPECT_EQ(img(282, 247), orange);  // f1 T1: 70 + 177, 544 - 262
+  EXPECT_EQ(img(544, 425), blue);    // f2 T0: 70 + round(354.5)
+  EXPECT_EQ(img(544, 602), grey);    // f3 on the frame axis: 70 + 532
+  EXPECT_EQ(img(20, 779), orange);   // f4 T2
 }
 
 }  // namespace

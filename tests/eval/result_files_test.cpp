@@ -118,5 +118,42 @@ TEST(ResultFiles, ReadErrorsNameFileAndLine) {
   expectInput("frame,template,status,error\n0,-1,new,1\n", "2:");
 }
 
+TEST(ResultFiles, ReadersAcceptCrlfLineEndsAndBlankLines) {
+  const fs::path path = outDir() / "crlf.csv";
+  writeFileAtomic(path, "query,rank,ref,distance\r\n0,1,3,0.5\r\n\r\n2,1,1,inf\r\n\n");
+  const std::vector<MatchRow> rows = readMatchesCsv(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].query, 0u);
+  EXPECT_EQ(rows[0].rank, 1u);
+  EXPECT_EQ(rows[0].ref, 3u);
+  EXPECT_EQ(rows[0].distance, 0.5);
+  EXPECT_EQ(rows[1].query, 2u);
+  EXPECT_EQ(rows[1].ref, 1u);
+  EXPECT_EQ(rows[1].distance, INFINITY);
+}
+
+TEST(ResultFiles, MatchesReaderRejectsRankZeroAndTrailingCharacters) {
+  const fs::path path = outDir() / "bad_matches.csv";
+  auto lineOfError = [&](const std::string& content) -> std::string {
+    writeFileAtomic(path, "query,rank,ref,distance\n" + content);
+    try {
+      readMatchesCsv(path);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInput);
+      const std::string what = e.what();
+      const std::string prefix = path.string() + ":";
+      if (what.rfind(prefix, 0) != 0) return "no file in: " + what;
+      return what.substr(prefix.size(), what.find(':', prefix.size()) - prefix.size());
+    }
+    return "no error";
+  };
+  EXPECT_EQ(lineOfError("0,1,1,0.5\n"), "no error");
+  EXPECT_EQ(lineOfError("0,0,1,0.5\n"), "2");              // ranks are 1-based
+  EXPECT_EQ(lineOfError("0,1,1,0.5\n1,1,2x,0.5\n"), "3");  // an index with trailing characters
+  EXPECT_EQ(lineOfError("0,1,1,0.5x\n"), "2");             // a number with trailing characters
+  EXPECT_EQ(lineOfError(",1,1,0.5\n"), "2");               // an empty index
+  EXPECT_EQ(lineOfError("0,1,1,\n"), "2");                 // an empty number
+}
+
 }  // namespace
 }  // namespace ratvision::eval
