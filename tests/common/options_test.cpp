@@ -68,6 +68,16 @@ TEST(Options, OutOfRangeNamesKeyAndRange) {
   EXPECT_THROW(checkRange("w", "gain", std::nan(""), 0.0, 1.0), Error);
 }
 
+TEST(Options, RangeIsInclusiveAtBothEnds) {
+  EXPECT_NO_THROW(checkRange("w", "size", 1, 1, 10));
+  EXPECT_NO_THROW(checkRange("w", "size", 10, 1, 10));
+  EXPECT_THROW(checkRange("w", "size", 0, 1, 10), Error);
+  EXPECT_THROW(checkRange("w", "size", 11, 1, 10), Error);
+  EXPECT_NO_THROW(checkRange("w", "gain", 1.0, 0.0, 1.0));
+  EXPECT_THROW(checkRange("w", "gain", std::nextafter(1.0, 2.0), 0.0, 1.0), Error);
+  EXPECT_THROW(checkRange("w", "gain", std::nextafter(0.0, -1.0), 0.0, 1.0), Error);
+}
+
 TEST(Options, RoundTripsThroughJson) {
   Demo d;
   d.size = 9;
