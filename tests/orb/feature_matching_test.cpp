@@ -1,5 +1,7 @@
 // The match count and distance formula on sets whose Hamming distances are
-// known by construction, and against a plain reference loop.
+// known by construction, the boundaries of the ratio test, the distance cap,
+// the mutual check's ties and the geometric check's minimum, and agreement
+// with a plain reference loop of the test's own (tests/orb/test_features.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,55 +98,83 @@ TEST(FeatureMatching, WrongRowsAreAnInputError) {
   EXPECT_THROW(matchFeatures(kQuery, cv::Mat(3, 32, CV_32FC1, cv::Scalar(0)), mode(0.8, true)), Error);
 }
 
-// A plain transcription of the rule with cv::norm, for random sets.
-size_t referenceCount(const cv::Mat& q, const cv::Mat& s, double ratio, bool mutual) {
-  size_t count = 0;
-  for (int i = 0; i < q.rows; ++i) {
-    int best = -1;
-    double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
-    for (int j = 0; j < s.rows; ++j) {
-      const double d = cv::norm(q.row(i), s.row(j), cv::NORM_HAMMING);
-      if (d < d1) {
-        d2 = d1;
-        d1 = d;
-        best = j;
-      } else if (d < d2) {
-        d2 = d;
-      }
-    }
-    if (ratio < 1 && std::isfinite(d2) && !(d1 < ratio * d2)) continue;
-    if (d1 > 64) continue;
-    if (mutual) {
-      int back = -1;
-      double db = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < q.rows; ++k) {
-        const double d = cv::norm(q.row(k), s.row(best), cv::NORM_HAMMING);
-        if (d < db) {
-          db = d;
-          back = k;
-        }
-      }
-      if (back != i) continue;
-    }
-    ++count;
+TEST(FeatureMatching, RatioTestIsStrict) {
+  // Ratio 0.75 (exact in binary). Query row 0 bits against stored rows of 3
+  // and 4 bits: d1 = 3, d2 = 4, 3 < 0.75 * 4 = 3 is false -> rejected. With
+  // stored rows of 3 and 5 bits: 3 < 3.75 -> accepted.
+  const cv::Mat query = rowsWithBits({0});
+  EXPECT_TRUE(matchFeatures(query, rowsWithBits({3, 4}), mode(0.75, false)).empty());
+  const auto m = matchFeatures(query, rowsWithBits({5, 3}), mode(0.75, false));
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].trainIdx, 1);
+  EXPECT_FLOAT_EQ(m[0].distance, 3.f);
+  // Ratio 1 is no ratio test at all: d1 == d2 passes (mutual decides).
+  EXPECT_EQ(matchFeatures(query, rowsWithBits({3, 3}), mode(1.0, true)).size(), 1u);
+}
+
+TEST(FeatureMatching, DistanceCapIsInclusive) {
+  // q1 -> s2 is 56 bits (table above): a cap of 56 keeps it, 55 drops it.
+  FeatureMatching capped = mode(1.0, true);
+  capped.max_hamming = 56;
+  EXPECT_EQ(matchFeatures(kQuery, kStored, capped).size(), 3u);
+  capped.max_hamming = 55;
+  EXPECT_EQ(matchFeatures(kQuery, kStored, capped).size(), 2u);
+  // Cap 0: only identical rows match.
+  capped.max_hamming = 0;
+  EXPECT_EQ(matchFeatures(rowsWithBits({7, 9}), rowsWithBits({7, 10}), capped).size(), 1u);
+}
+
+TEST(FeatureMatching, MutualTiesGoToTheLowestQueryRow) {
+  // Two identical query rows, one stored row: the stored row's nearest query
+  // row is the first, so only query row 0 is a mutual match.
+  const auto m = matchFeatures(rowsWithBits({5, 5}), rowsWithBits({5}), mode(1.0, true));
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].queryIdx, 0);
+  EXPECT_EQ(m[0].trainIdx, 0);
+  // Without the mutual check both take it.
+  EXPECT_EQ(matchFeatures(rowsWithBits({5, 5}), rowsWithBits({5}), mode(0.9, false)).size(), 2u);
+}
+
+TEST(FeatureMatching, GeometricCheckNeedsEightMatches) {
+  // Points moved by one translation are consistent with a fundamental
+  // matrix: 8 matches (the minimum) give 8 inliers; 7 give none.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> pos(0, 300);
+  std::vector<cv::Point2f> a, b;
+  std::vector<cv::DMatch> matches;
+  for (int i = 0; i < 8; ++i) {
+    a.emplace_back(pos(rng), pos(rng));
+    b.push_back(a.back() + cv::Point2f(5.f, 3.f));
+    matches.emplace_back(i, i, 0.f);
   }
-  return count;
+  EXPECT_EQ(geometricInliers(a, b, matches, 3.0), 8u);
+  matches.pop_back();
+  EXPECT_EQ(geometricInliers(a, b, matches, 3.0), 0u);
 }
 
 TEST(FeatureMatching, AgreesWithAPlainReferenceLoop) {
+  // Noisy copies of 60 stored rows among random ones: counts between none
+  // and most, so the rule's every branch decides some rows.
   std::mt19937 rng(7);
   const auto base = testing::featureSet(testing::randomRows(rng, 120));
+  size_t total = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const auto q = testing::perturb(base, rng, 20 + 10 * trial, 0.3);
     const cv::Mat s = testing::randomRows(rng, 40 + trial * 13);
     cv::Mat stored;
     cv::vconcat(s, base.descriptors.rowRange(0, 60), stored);
     for (auto [ratio, mutual] : {std::pair{0.8, true}, {0.8, false}, {1.0, true}, {0.7, true}}) {
-      EXPECT_EQ(matchFeatures(q.descriptors, stored, mode(ratio, mutual)).size(),
-                referenceCount(q.descriptors, stored, ratio, mutual))
-          << "trial " << trial << " ratio " << ratio << " mutual " << mutual;
+      for (int max_hamming : {40, 64}) {
+        FeatureMatching m = mode(ratio, mutual);
+        m.max_hamming = max_hamming;
+        const size_t want = testing::plainMatchCount(q.descriptors, stored, ratio, mutual, max_hamming);
+        EXPECT_EQ(matchFeatures(q.descriptors, stored, m).size(), want)
+            << "trial " << trial << " ratio " << ratio << " mutual " << mutual << " max " << max_hamming;
+        total += want;
+      }
     }
   }
+  EXPECT_GT(total, 100u);  // the sets do match: the comparison is not 0 == 0
 }
 
 }  // namespace

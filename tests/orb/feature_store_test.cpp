@@ -1,10 +1,16 @@
-// The feature store: brute force against a plain loop over the formula, LSH
-// against brute force, eligibility (`end`), empty sets, learning mode.
+// The feature store: brute force against a plain loop of the test's own,
+// LSH against brute force, LSH voting (one vote per query feature and
+// template, ties, the neighbour count, the distance cap, candidates >= k),
+// eligibility (`end`), empty sets, the geometric check, learning mode.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "common/error.h"
 #include "matching/feature_matching.h"
 #include "matching/feature_store.h"
+#include "matching/flann_lsh.h"
 #include "matching/local_view.h"
 #include "test_features.h"
 
@@ -47,11 +53,13 @@ TEST(FeatureStore, BruteForceMatchesAPlainDoubleLoop) {
     const auto top = store.best(q, 40, 5, &all);
     ASSERT_EQ(all.size(), 40u);
     ASSERT_EQ(top.size(), 5u);
-    // Reference: every template's distance, then the 5 lowest (ties: lowest id).
+    // Reference: every template's distance by the plain rule, then the 5
+    // lowest (ties: lowest id).
     std::vector<std::pair<double, uint32_t>> ref;
     for (uint32_t id = 0; id < 40; ++id) {
-      const size_t count = matchFeatures(q.descriptors, w.templates[id].descriptors, m).size();
-      const double d = featureDistance(count, q.descriptors.rows, w.templates[id].descriptors.rows);
+      const cv::Mat& t = w.templates[id].descriptors;
+      const size_t count = testing::plainMatchCount(q.descriptors, t, m.ratio, m.mutual, m.max_hamming);
+      const double d = testing::plainDistance(count, q.descriptors.rows, t.rows);
       EXPECT_EQ(all[id].id, id);
       EXPECT_DOUBLE_EQ(all[id].error, d);
       ref.emplace_back(d, id);
@@ -61,6 +69,160 @@ TEST(FeatureStore, BruteForceMatchesAPlainDoubleLoop) {
       EXPECT_EQ(top[r].id, ref[r].second);
       EXPECT_DOUBLE_EQ(top[r].error, ref[r].first);
     }
+    EXPECT_LT(top[0].error, 0.9);  // the revisit is close: not every distance is 1
+  }
+}
+
+cv::Mat stack(std::initializer_list<cv::Mat> parts) {
+  cv::Mat out;
+  for (const cv::Mat& p : parts) out.push_back(p);
+  return out;
+}
+
+// LSH voting with one hash table: identical rows share a bucket whatever
+// FLANN's (unseedable) choice of key bits, and multi-probe level 2 reaches
+// every bucket within 2 key bits, so rows within 2 bits of a query row are
+// always found. One table also keeps FLANN from returning a stored row once
+// per table that holds it (see DISABLED_NeighboursAreDistinctStoredFeatures),
+// so the neighbours below are distinct rows and the votes are exact.
+FeatureMatching oneTable() {
+  FeatureMatching m = opts("lsh");
+  m.lsh_tables = 1;
+  return m;
+}
+
+TEST(FeatureStore, AQueryFeatureVotesOncePerTemplate) {
+  // Query {f, g1, g2}. Template 0 holds four copies of f (f's 4 nearest
+  // neighbours are all there); template 1 holds g1 and g2. One vote per
+  // feature and template: template 1 has 2 votes, template 0 has 1, so
+  // template 1 ranks first. Counting every neighbour would give template 0
+  // four votes and the first place.
+  std::mt19937 rng(21);
+  const cv::Mat f = testing::randomRows(rng, 1), g = testing::randomRows(rng, 2);
+  const FeatureSet t0 = testing::featureSet(stack({f, f, f, f, testing::randomRows(rng, 4)}));
+  const FeatureSet t1 = testing::featureSet(stack({g, testing::randomRows(rng, 4)}));
+  const FeatureSet q = testing::featureSet(stack({f, g}));
+  // Precondition: f's 4 nearest stored features are the 4 copies in template 0.
+  FlannLsh lsh(LshParams{1, 12, 0, 2.0}, 32);
+  lsh.add(t0.descriptors.ptr<uint8_t>(), 8);
+  std::vector<std::vector<size_t>> ids;
+  std::vector<std::vector<unsigned int>> dists;
+  lsh.knn(f.ptr<uint8_t>(), 1, 4, ids, dists);
+  ASSERT_EQ(ids[0].size(), 4u);
+  std::sort(ids[0].begin(), ids[0].end());
+  EXPECT_EQ(ids[0], (std::vector<size_t>{0, 1, 2, 3}));
+  EXPECT_EQ(dists[0], (std::vector<unsigned int>{0, 0, 0, 0}));
+
+  FeatureMatching m = oneTable();
+  m.lsh_neighbours = 4;
+  m.candidates = 1;
+  FeatureStore store(m);
+  store.add(t0);
+  store.add(t1);
+  EXPECT_EQ(store.voteCandidates(q, 2, 2), (std::vector<uint32_t>{1, 0}));
+  EXPECT_EQ(store.voteCandidates(q, 2, 1), (std::vector<uint32_t>{1}));
+  // With one candidate, only the most-voted template is scored exactly:
+  // template 1, g1 and g2 matched, d = 1 - 2 / sqrt(3 * 6).
+  std::vector<Match> all;
+  const auto top = store.bestLsh(q, 2, 1, &all);
+  ASSERT_EQ(top.size(), 1u);
+  EXPECT_EQ(top[0].id, 1u);
+  EXPECT_DOUBLE_EQ(top[0].error, 1.0 - 2.0 / std::sqrt(18.0));
+  ASSERT_EQ(all.size(), 1u);
+}
+
+TEST(FeatureStore, VoteTiesGoToTheLowestId) {
+  // A feature h in templates 0, 1 and 2: one vote each; the order is by id.
+  std::mt19937 rng(22);
+  const cv::Mat h = testing::randomRows(rng, 1);
+  FeatureStore store(oneTable());
+  for (int t = 0; t < 3; ++t) store.add(testing::featureSet(stack({testing::randomRows(rng, 3), h})));
+  const FeatureSet q = testing::featureSet(h);
+  EXPECT_EQ(store.voteCandidates(q, 3, 3), (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(store.voteCandidates(q, 3, 2), (std::vector<uint32_t>{0, 1}));
+  EXPECT_EQ(store.voteCandidates(q, 2, 3), (std::vector<uint32_t>{0, 1}));  // end 2: template 2 is not eligible
+}
+
+TEST(FeatureStore, EachQueryFeatureHasLshNeighboursVotes) {
+  // h is in templates 0, 1 and 2 (distance 0 to each copy): with 2
+  // neighbours per query feature it reaches two of them, with 3 all three.
+  std::mt19937 rng(23);
+  const cv::Mat h = testing::randomRows(rng, 1);
+  for (int neighbours : {2, 3}) {
+    FeatureMatching m = oneTable();
+    m.lsh_neighbours = neighbours;
+    FeatureStore store(m);
+    for (int t = 0; t < 3; ++t) store.add(testing::featureSet(stack({h, testing::randomRows(rng, 3)})));
+    EXPECT_EQ(store.voteCandidates(testing::featureSet(h), 3, 10).size(), static_cast<size_t>(neighbours));
+  }
+}
+
+cv::Mat flipBits(cv::Mat row, std::initializer_list<int> bits) {
+  row = row.clone();
+  for (int b : bits) row.at<uint8_t>(0, b / 8) ^= static_cast<uint8_t>(1u << (b % 8));
+  return row;
+}
+
+// Template 0 holds f with 1 bit flipped, template 1 f with 2 bits flipped.
+void addNearCopies(FeatureStore& store, const cv::Mat& f, std::mt19937& rng) {
+  store.add(testing::featureSet(stack({testing::randomRows(rng, 3), flipBits(f, {100})})));
+  store.add(testing::featureSet(stack({flipBits(f, {7, 200}), testing::randomRows(rng, 3)})));
+}
+
+TEST(FeatureStore, VotingDistanceCapIsInclusive) {
+  // Cap 1 bit: the 1-bit copy votes, the 2-bit copy is too far. Cap 2: both.
+  std::mt19937 rng(24);
+  const cv::Mat f = testing::randomRows(rng, 1);
+  FeatureMatching m = oneTable();
+  m.lsh_multi_probe = 2;
+  m.max_hamming = 1;
+  FeatureStore store(m);
+  addNearCopies(store, f, rng);
+  EXPECT_EQ(store.voteCandidates(testing::featureSet(f), 2, 10), (std::vector<uint32_t>{0}));
+  m.max_hamming = 2;
+  FeatureStore wider(m);
+  addNearCopies(wider, f, rng);
+  EXPECT_EQ(wider.voteCandidates(testing::featureSet(f), 2, 10), (std::vector<uint32_t>{0, 1}));
+}
+
+TEST(FeatureStore, DISABLED_NeighboursAreDistinctStoredFeatures) {
+  // feature_store.h: "each query feature's lsh_neighbours nearest stored
+  // features ... vote". With 4 tables, FLANN's knnSearch returns the 1-bit
+  // copy once per table that holds it, so it fills both neighbour slots and
+  // the 2-bit copy (template 1) gets no vote: this returns {0}. Disabled
+  // until the lead decides (a production change: deduplicate FLANN's
+  // neighbours in matching/flann_lsh.cpp or feature_store.cpp).
+  std::mt19937 rng(24);
+  const cv::Mat f = testing::randomRows(rng, 1);
+  FeatureMatching m = opts("lsh");
+  m.lsh_multi_probe = 2;
+  m.lsh_neighbours = 2;
+  FeatureStore store(m);
+  addNearCopies(store, f, rng);
+  EXPECT_EQ(store.voteCandidates(testing::featureSet(f), 2, 10), (std::vector<uint32_t>{0, 1}));
+}
+
+TEST(FeatureStore, LshScoresAtLeastKCandidates) {
+  // candidates 1 but k 3: the 3 most-voted templates are scored exactly.
+  // Query: a1 a2 a3 b1 b2 c1 (6 rows). Template 0 holds a1..a3, template 1
+  // b1 b2, template 2 c1, each padded to 6 rows with random ones:
+  // d = 1 - m / sqrt(6 * 6) = 1 - 3/6, 1 - 2/6, 1 - 1/6.
+  std::mt19937 rng(25);
+  const cv::Mat a = testing::randomRows(rng, 3), b = testing::randomRows(rng, 2), c = testing::randomRows(rng, 1);
+  FeatureMatching m = opts("lsh");
+  m.candidates = 1;
+  FeatureStore store(m);
+  store.add(testing::featureSet(stack({a, testing::randomRows(rng, 3)})));
+  store.add(testing::featureSet(stack({testing::randomRows(rng, 4), b})));
+  store.add(testing::featureSet(stack({c, testing::randomRows(rng, 5)})));
+  std::vector<Match> all;
+  const auto top = store.bestLsh(testing::featureSet(stack({a, b, c})), 3, 3, &all);
+  ASSERT_EQ(top.size(), 3u);
+  EXPECT_EQ(all.size(), 3u);
+  const double want[] = {0.5, 1.0 - 2.0 / 6, 1.0 - 1.0 / 6};
+  for (uint32_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(top[i].id, i);
+    EXPECT_DOUBLE_EQ(top[i].error, want[i]);
   }
 }
 
@@ -100,7 +262,13 @@ TEST(FeatureStore, EndIsRespected) {
     ASSERT_EQ(top.size(), 5u) << index;
     for (const Match& m : top) EXPECT_LT(m.id, 70u) << index;
     for (const Match& m : all) EXPECT_LT(m.id, 70u) << index;
-    for (uint32_t c : store.voteCandidates(q, 70, 50)) EXPECT_LT(c, 70u);
+    if (index == "lsh") {
+      // Only the source shares features with the query (random features are
+      // ~128 bits apart, beyond max_hamming 64): with end 70 nothing votes,
+      // with end 71 the source is the first candidate.
+      EXPECT_TRUE(store.voteCandidates(q, 70, 50).empty());
+      EXPECT_EQ(store.voteCandidates(q, 71, 1), (std::vector<uint32_t>{70}));
+    }
     EXPECT_TRUE(store.best(q, 0, 5).empty()) << index;
     EXPECT_EQ(store.best(q, 3, 5).size(), 3u) << index;
   }
@@ -183,6 +351,39 @@ TEST(FeatureStore, GeometricCheckKeepsAConsistentMatch) {
   EXPECT_EQ(top[0].id, 1u);
   EXPECT_LT(top[0].error, 0.1);
   EXPECT_GT(all[0].error, 0.5);  // same descriptors, no consistent geometry
+}
+
+TEST(FeatureStore, GeometricCheckLeavesOnlyTheCandidatesVerified) {
+  // Template 0 is the query's 100 features, template 1 its first 90, both
+  // at consistent positions. Exact distances 0 and 1 - 90 / sqrt(100 * 90)
+  // = 0.051: with one candidate only template 0 is checked; template 1 is
+  // unverified, distance 1, although its geometry would pass.
+  std::mt19937 rng(6);
+  FeatureSet a = testing::featureSet(testing::randomRows(rng, 100));
+  std::uniform_real_distribution<float> pos(0, 300);
+  for (auto& k : a.keypoints) k.pt = {pos(rng), pos(rng)};
+  FeatureSet part;
+  part.descriptors = a.descriptors.rowRange(0, 90).clone();
+  part.keypoints.assign(a.keypoints.begin(), a.keypoints.begin() + 90);
+  FeatureSet q = a;
+  for (auto& k : q.keypoints) k.pt += cv::Point2f(5.f, 3.f);
+  for (int candidates : {1, 2}) {
+    FeatureMatching m = opts("brute_force");
+    m.geometric_check = true;
+    m.candidates = candidates;
+    FeatureStore store(m);
+    store.add(a);
+    store.add(part);
+    std::vector<Match> all;
+    store.best(q, 2, 2, &all);
+    ASSERT_EQ(all.size(), 2u);
+    EXPECT_LT(all[0].error, 0.1) << candidates;
+    if (candidates == 1) {
+      EXPECT_EQ(all[1].error, 1.0);
+    } else {
+      EXPECT_LT(all[1].error, 0.2);  // checked: 90 consistent matches
+    }
+  }
 }
 
 }  // namespace

@@ -2,6 +2,12 @@
 
 // Hand-made and random binary feature sets for the ORB tests.
 
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -66,6 +72,64 @@ inline descriptors::FeatureSet perturb(const descriptors::FeatureSet& f, std::mt
   cv::Mat shuffled;
   for (int i : order) shuffled.push_back(rows.row(i));
   return featureSet(shuffled);
+}
+
+/// Reference rules written out plainly, independent of matching/: the
+/// Hamming distance of row i of a and row j of b, 64 bits at a time.
+inline int plainHamming(const cv::Mat& a, int i, const cv::Mat& b, int j) {
+  uint64_t x[4], y[4];
+  std::memcpy(x, a.ptr<uint8_t>(i), 32);
+  std::memcpy(y, b.ptr<uint8_t>(j), 32);
+  int d = 0;
+  for (int w = 0; w < 4; ++w) d += std::popcount(x[w] ^ y[w]);
+  return d;
+}
+
+/// Accepted matches of query rows against stored rows: nearest stored row
+/// (ties: lowest index), rejected by the ratio test when ratio < 1 and a
+/// second row exists and !(d1 < ratio * d2), by d1 > max_hamming, and, with
+/// mutual, unless the query row is also that stored row's nearest (ties:
+/// lowest index).
+inline size_t plainMatchCount(const cv::Mat& q, const cv::Mat& s, double ratio, bool mutual, int max_hamming) {
+  std::vector<int> d(static_cast<size_t>(q.rows) * static_cast<size_t>(s.rows));
+  auto at = [&](int i, int j) -> int& { return d[static_cast<size_t>(i) * static_cast<size_t>(s.rows) + j]; };
+  for (int i = 0; i < q.rows; ++i)
+    for (int j = 0; j < s.rows; ++j) at(i, j) = plainHamming(q, i, s, j);
+  size_t count = 0;
+  for (int i = 0; i < q.rows; ++i) {
+    int best = -1, d1 = std::numeric_limits<int>::max(), d2 = d1;
+    for (int j = 0; j < s.rows; ++j) {
+      if (at(i, j) < d1) {
+        d2 = d1;
+        d1 = at(i, j);
+        best = j;
+      } else if (at(i, j) < d2) {
+        d2 = at(i, j);
+      }
+    }
+    if (best < 0) continue;
+    if (ratio < 1 && s.rows > 1 && !(d1 < ratio * d2)) continue;
+    if (d1 > max_hamming) continue;
+    if (mutual) {
+      int back = -1, db = std::numeric_limits<int>::max();
+      for (int k = 0; k < q.rows; ++k) {
+        if (at(k, best) < db) {
+          db = at(k, best);
+          back = k;
+        }
+      }
+      if (back != i) continue;
+    }
+    ++count;
+  }
+  return count;
+}
+
+/// d = 1 - m / sqrt(n_q * n_s), clamped to [0, 1]; 1 for an empty set.
+inline double plainDistance(size_t m, size_t n_q, size_t n_s) {
+  if (n_q == 0 || n_s == 0) return 1.0;
+  return std::clamp(1.0 - static_cast<double>(m) / std::sqrt(static_cast<double>(n_q) * static_cast<double>(n_s)),
+                    0.0, 1.0);
 }
 
 }  // namespace ratvision::testing
