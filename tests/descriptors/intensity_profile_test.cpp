@@ -1,12 +1,15 @@
+#include "descriptors/intensity_profile.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "common/error.h"
 #include "descriptors/descriptor.h"
-#include "descriptors/intensity_profile.h"
 #include "descriptors/preprocess.h"
+#include "descriptors/presets.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -152,6 +155,164 @@ TEST(IntensityProfile, CropOutsideTheImageNamesTheKey) {
   EXPECT_NE(m.find("'image_crop_x_max' = 600 lies outside the image (320x240"), std::string::npos);
   auto q = make({{"template_x_size", 60}});
   EXPECT_NE(configError([&] { q.checkImageSize(cv::Size(32, 32)); }).find("template_x_size"), std::string::npos);
+}
+
+// A BGR image whose channel mean is exactly `t` at every pixel while the
+// channels differ from it (and from each other) by offsets that vary from
+// pixel to pixel and sum to zero: a grey rule other than (R + G + B) / 3
+// (one channel, other weights) sees a different, non-affine image.
+cv::Mat3b colourWithMean(const cv::Mat1b& t, unsigned seed) {
+  static const int kOffsets[4][3] = {{-40, 30, 10}, {20, -30, 10}, {0, 25, -25}, {-15, -15, 30}};
+  std::mt19937 rng(seed);
+  cv::Mat3b c(t.size());
+  for (int y = 0; y < t.rows; ++y)
+    for (int x = 0; x < t.cols; ++x) {
+      const int* d = kOffsets[rng() % 4];
+      for (int k = 0; k < 3; ++k) c(y, x)[k] = static_cast<uint8_t>(t(y, x) + d[k]);
+    }
+  return c;
+}
+
+// Grey values in [40, 215], so every offset above stays in [0, 255].
+cv::Mat1b midTexture(int rows, int cols, int seed) {
+  cv::Mat1b m(rows, cols);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::UNIFORM, 40, 216);
+  return m;
+}
+
+TEST(IntensityProfile, ColourFrameIsItsChannelMeanOnTheTemplateAndTheStage) {
+  const cv::Mat1b t = midTexture(40, 60, 5);
+  const cv::Mat3b c = colourWithMean(t, 6);
+  auto p = make({{"image_crop_x_min", 6},
+                 {"image_crop_y_min", 4},
+                 {"template_x_size", 9},
+                 {"template_y_size", 3},
+                 {"vt_normalisation", 0},
+                 {"vt_shift_match", 2}});
+  const auto a = p.computeDense(c), b = p.computeDense(t);
+  ASSERT_EQ(a.values.size(), 27u);
+  for (size_t i = 0; i < a.values.size(); ++i) EXPECT_NEAR(a.values[i], b.values[i], 1e-12) << i;
+  // Cell (0, 0) by hand: pixels x 6..11, y 4..15 (54 / 9 = 6 wide, 36 / 3 = 12 high).
+  double sum = 0;
+  for (int y = 4; y < 16; ++y)
+    for (int x = 6; x < 12; ++x) sum += c(y, x)[0] + c(y, x)[1] + c(y, x)[2];
+  EXPECT_NEAR(a.values[0], sum / 765.0 / 72, 1e-12);
+  // The stage shows the crop in the same grey values.
+  const auto stages = p.stages(c);
+  ASSERT_EQ(stages.size(), 3u);
+  const cv::Mat& grey = stages[0].image;
+  ASSERT_EQ(grey.size(), cv::Size(54, 36));
+  ASSERT_EQ(grey.type(), CV_8UC1);
+  int wrong = 0;
+  for (int y = 0; y < 36; ++y)
+    for (int x = 0; x < 54; ++x) wrong += grey.at<uint8_t>(y, x) != t(y + 4, x + 6);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(stages[1].image.size(), cv::Size(9 * 8, 3 * 8));  // 8 pixels per cell
+}
+
+TEST(IntensityProfile, StLuciaCropAndBlocksArePixelExact) {
+  // config/openratslam_stlucia.json: crop x [40, 600), y [150, 300), 60 x 10
+  // cells: blocks of 560 / 60 = 9 (the last 20 columns, 580..599, dropped) by
+  // 150 / 10 = 15 pixels.
+  Json o = findPreset("openratslam_stlucia").options;
+  o["vt_normalisation"] = 0;  // raw cells, so one pixel moves one cell
+  const auto d = Descriptor::create("intensity_profile", o);
+  const cv::Mat1b base(480, 640, uint8_t{0});
+  const auto values = [&](int x, int y) {
+    cv::Mat1b m = base.clone();
+    m(y, x) = 135;
+    return std::get<DenseDescriptor>(d->compute(m)).values;
+  };
+  const auto changed = [&](int x, int y) {
+    const auto v = values(x, y);
+    std::vector<int> out;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (v[i] != 0.0) out.push_back(static_cast<int>(i));
+    return out;
+  };
+  EXPECT_TRUE(changed(39, 200).empty());  // left of the crop
+  EXPECT_EQ(changed(40, 200),
+            std::vector<int>{3 * 60 + 0});  // first column; row (200 - 150) / 15 = 3
+  EXPECT_EQ(changed(579, 200), std::vector<int>{3 * 60 + 59});  // last column of the last block
+  EXPECT_TRUE(changed(580, 200).empty());                       // leftover column inside the crop
+  EXPECT_TRUE(changed(600, 200).empty());                       // right of the crop
+  EXPECT_TRUE(changed(100, 149).empty());                       // above
+  EXPECT_EQ(changed(100, 150), std::vector<int>{0 * 60 + 6});   // (100 - 40) / 9 = 6
+  EXPECT_EQ(changed(100, 299), std::vector<int>{9 * 60 + 6});
+  EXPECT_TRUE(changed(100, 300).empty());                     // below
+  EXPECT_DOUBLE_EQ(values(40, 200)[180], 135 / 255.0 / 135);  // one pixel of 135 in a 9 x 15 block
+  // With the preset's global normalisation the crop still decides alone.
+  const auto g = Descriptor::create("intensity_profile", findPreset("openratslam_stlucia").options);
+  cv::Mat1b m = midTexture(480, 640, 7), outside = m.clone(), inside = m.clone();
+  outside.colRange(0, 40).setTo(0);
+  outside.rowRange(300, 480).setTo(255);
+  inside(200, 300) = static_cast<uint8_t>(255 - inside(200, 300));
+  const auto gm = std::get<DenseDescriptor>(g->compute(m)).values;
+  EXPECT_EQ(std::get<DenseDescriptor>(g->compute(outside)).values, gm);
+  EXPECT_NE(std::get<DenseDescriptor>(g->compute(inside)).values, gm);
+}
+
+TEST(IntensityProfile, NewCollegePresetAgreesWithAPlainReference) {
+  // config/openratslam_newcollege.json: 60 x 10 cells, no global
+  // normalisation, patch normalisation p = 2 with no std floor.
+  const auto d =
+      Descriptor::create("intensity_profile", findPreset("openratslam_newcollege").options);
+  const cv::Mat1b m = midTexture(40, 120, 8);  // blocks of 2 x 4 pixels
+  const int rows = 10, cols = 60, p = 2;
+  std::vector<double> cells(rows * cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      int s = 0;
+      for (int y = 4 * r; y < 4 * r + 4; ++y)
+        for (int x = 2 * c; x < 2 * c + 2; ++x) s += m(y, x);
+      cells[static_cast<size_t>(r * cols + c)] = s / 255.0 / 8;
+    }
+  auto at = [&](int r, int c) {
+    return cells[static_cast<size_t>(std::clamp(r, 0, rows - 1) * cols +
+                                     std::clamp(c, 0, cols - 1))];
+  };
+  const auto got = std::get<DenseDescriptor>(d->compute(m));
+  ASSERT_EQ(got.rows, rows);
+  ASSERT_EQ(got.cols, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      double sum = 0, sq = 0;
+      for (int dr = -p; dr <= p; ++dr)
+        for (int dc = -p; dc <= p; ++dc) sum += at(r + dr, c + dc);
+      const double mean = sum / 25;
+      for (int dr = -p; dr <= p; ++dr)
+        for (int dc = -p; dc <= p; ++dc)
+          sq += (at(r + dr, c + dc) - mean) * (at(r + dr, c + dc) - mean);
+      const double z = (at(r, c) - mean) / std::sqrt(sq / 25);
+      EXPECT_NEAR(
+          got.values[static_cast<size_t>(r * cols + c)], std::clamp((z + 3) / 6, 0.0, 1.0), 1e-12)
+          << "cell (" << r << ", " << c << ")";
+    }
+}
+
+TEST(IntensityProfile, TemplateGridFitsTheCropUpToItsLastPixel) {
+  // 60 columns need a crop at least 60 wide; 10 rows at least 10 high.
+  auto p = make({{"image_crop_x_min", 5}, {"image_crop_y_min", 3}});
+  EXPECT_NO_THROW(p.checkImageSize({65, 13}));
+  EXPECT_EQ(configError([&] {
+              p.checkImageSize({64, 13});
+            }),
+            "intensity_profile: key 'template_x_size' = 60 exceeds the crop width 59");
+  EXPECT_EQ(configError([&] {
+              p.checkImageSize({65, 12});
+            }),
+            "intensity_profile: key 'template_y_size' = 10 exceeds the crop height 9");
+}
+
+TEST(IntensityProfile, ShiftRangeBoundary) {
+  // Non-panoramic: 3 s < X, so s <= 19 for 60 columns; panoramic: any s.
+  EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 19}}));
+  EXPECT_NE(configError([] {
+              make({{"template_x_size", 60}, {"vt_shift_match", 20}});
+            }).find("[0, 19]"),
+            std::string::npos);
+  EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 40}, {"vt_panoramic", true}}));
 }
 
 }  // namespace

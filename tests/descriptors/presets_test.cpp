@@ -1,17 +1,114 @@
+#include "descriptors/presets.h"
+
 #include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "descriptors/descriptor.h"
-#include "descriptors/presets.h"
 
 namespace ratvision::descriptors {
 namespace {
 
-TEST(Presets, EveryPresetCreatesItsDescriptor) {
-  ASSERT_GE(builtinPresets().size(), 6u);
+// The presets as their sources give them, written out by hand from
+// config/*.json (which cites the paper, dataset config or docs page).
+const Json& expectedPresets() {
+  static const Json kExpected = Json::parse(R"({
+    "kyprou2009_indoor": {"descriptor": "intensity_profile", "source": "Kyprou 2009", "threshold": 0.06,
+      "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
+                  "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
+                  "vt_match_threshold": 0.06}},
+    "kyprou2009_outdoor": {"descriptor": "intensity_profile", "source": "Kyprou 2009", "threshold": 0.1,
+      "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
+                  "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
+                  "vt_match_threshold": 0.1}},
+    "kyprou2009_stlucia": {"descriptor": "intensity_profile", "source": "Kyprou 2009", "threshold": 0.09,
+      "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
+                  "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
+                  "vt_match_threshold": 0.09}},
+    "openratslam_irat": {"descriptor": "intensity_profile", "source": "config_irataus", "threshold": 0.03,
+      "options": {"image_crop_y_max": 150, "template_x_size": 60, "template_y_size": 20, "vt_shift_match": 4,
+                  "vt_step_match": 1, "vt_normalisation": 0, "vt_match_threshold": 0.03}},
+    "openratslam_newcollege": {"descriptor": "intensity_profile", "source": "config_oxford_newcollege",
+      "threshold": 0.054,
+      "options": {"template_x_size": 60, "template_y_size": 10, "vt_panoramic": true, "vt_step_match": 1,
+                  "vt_normalisation": 0, "vt_patch_normalisation": 2, "vt_match_threshold": 0.054}},
+    "openratslam_stlucia": {"descriptor": "intensity_profile", "source": "config_stlucia", "threshold": 0.085,
+      "options": {"image_crop_x_min": 40, "image_crop_x_max": 600, "image_crop_y_min": 150,
+                  "image_crop_y_max": 300, "template_x_size": 60, "template_y_size": 10, "vt_shift_match": 5,
+                  "vt_step_match": 1, "vt_normalisation": 0.4, "vt_match_threshold": 0.085}},
+    "orb_murartal": {"descriptor": "orb", "source": "Mur-Artal", "threshold": 0.92,
+      "options": {"nfeatures": 1000, "scale_factor": 1.2, "nlevels": 8, "fast_threshold": 20,
+                  "edge_threshold": 19, "patch_size": 31}},
+    "prasser2004_gabor": {"descriptor": "gabor_grid", "source": "Prasser, Wyeth and Milford 2004", "threshold": 20.0,
+      "options": {"image_width": 64, "image_height": 48, "filter_size": 11, "sigma": 2.0,
+                  "frequency": 0.7853981633974483, "orientations": 2, "scales": 1, "gamma": 0.3, "delta": 0.7,
+                  "receptive_field": 3.0, "spacing": 6, "d_max": 20.0, "expectation_window": 4}},
+    "yu2020_ft_profile": {"descriptor": "ft_profile", "source": "Yu, Wu, Xu, Sun and Shi 2020", "threshold": 0.05,
+      "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
+                  "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
+                  "vt_match_threshold": 0.05, "saliency_band": "mean", "smooth_space": "lab",
+                  "saliency_scale": 1.0, "saliency_normalisation": "lab", "saliency_lab_scale": 100.0}}
+  })");
+  return kExpected;
+}
+
+TEST(Presets, EveryPresetResolvesToTheValuesOfItsSource) {
+  std::vector<std::string> names;
+  for (const auto& p : builtinPresets()) names.push_back(p.name);
+  std::vector<std::string> want;
+  for (const auto& [name, unused] : expectedPresets().items())
+    want.push_back(name);  // sorted by nlohmann
+  EXPECT_EQ(names, want);
   for (const auto& p : builtinPresets()) {
-    EXPECT_FALSE(p.source.empty()) << p.name;
-    EXPECT_NO_THROW(Descriptor::create(p.descriptor, p.options)) << p.name;
+    SCOPED_TRACE(p.name);
+    if (!expectedPresets().contains(p.name)) continue;
+    const Json& e = expectedPresets()[p.name];
+    EXPECT_EQ(p.descriptor, e["descriptor"].get<std::string>());
+    EXPECT_NE(p.source.find(e["source"].get<std::string>()), std::string::npos) << p.source;
+    EXPECT_EQ(p.options, e["options"]);  // the file holds exactly these keys and values
+    const auto d = Descriptor::create(p.descriptor, p.options, p.where);
+    EXPECT_EQ(d->name(), p.descriptor);
+    EXPECT_DOUBLE_EQ(d->matchThreshold(), e["threshold"].get<double>());
+    // Every key the preset sets resolves to its value; every other key keeps
+    // the descriptor's default.
+    const Json resolved = d->options();
+    const Json defaults = Descriptor::create(p.descriptor, Json::object())->options();
+    for (const auto& [key, value] : resolved.items()) {
+      if (e["options"].contains(key)) {
+        EXPECT_EQ(value, e["options"][key]) << key;
+      } else {
+        EXPECT_EQ(value, defaults[key]) << key;
+      }
+    }
+    for (const auto& [key, unused] : e["options"].items())
+      EXPECT_TRUE(resolved.contains(key)) << key;
+  }
+}
+
+TEST(Presets, ProfilePresetsCompareAsTheirSourcesSay) {
+  // The comparison each profile preset hands the matcher: grid, shift, step, panoramic.
+  struct Want {
+    const char* name;
+    int rows, cols, shift;
+    bool panoramic;
+  };
+  const Want wants[] = {{"kyprou2009_indoor", 1, 60, 5, false},
+                        {"openratslam_irat", 20, 60, 4, false},
+                        {"openratslam_newcollege", 10, 60, 5, true},
+                        {"openratslam_stlucia", 10, 60, 5, false},
+                        {"yu2020_ft_profile", 1, 60, 5, false}};
+  for (const Want& w : wants) {
+    const Preset& p = findPreset(w.name);
+    const ShiftedSad c =
+        std::get<ShiftedSad>(Descriptor::create(p.descriptor, p.options)->comparison());
+    EXPECT_EQ(c.rows, w.rows) << w.name;
+    EXPECT_EQ(c.cols, w.cols) << w.name;
+    EXPECT_EQ(c.shift, w.shift) << w.name;  // New College: the default 5, panoramic ignores it
+    EXPECT_EQ(c.step, 1) << w.name;
+    EXPECT_EQ(c.panoramic, w.panoramic) << w.name;
+    EXPECT_FALSE(c.total) << w.name;
   }
 }
 

@@ -1,14 +1,16 @@
+#include "descriptors/ft_profile.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "descriptors/descriptor.h"
-#include "descriptors/ft_profile.h"
 #include "descriptors/preprocess.h"
 #include "descriptors/presets.h"
 
@@ -53,6 +55,121 @@ std::string errorOf(const Json& options) {
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// ---- A plain reference: the test's own Lab conversion and convolutions. ----
+
+// A 3-channel double image, row-major.
+struct RefImage {
+  int rows = 0, cols = 0;
+  std::vector<cv::Vec3d> px;
+  cv::Vec3d& at(int y, int x) { return px[static_cast<size_t>(y * cols + x)]; }
+  const cv::Vec3d& at(int y, int x) const { return px[static_cast<size_t>(y * cols + x)]; }
+};
+
+RefImage fromBgr8(const cv::Mat3b& m) {
+  RefImage r{m.rows, m.cols, std::vector<cv::Vec3d>(m.total())};
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      for (int c = 0; c < 3; ++c) r.at(y, x)[c] = m(y, x)[c] / 255.0;
+  return r;
+}
+
+// sRGB (B, G, R in [0, 1]) -> CIE L*a*b*, D65, by the formulas of OpenCV's
+// cvtColor documentation: sRGB gamma, its RGB -> XYZ matrix and white point,
+// L = 116 Y^(1/3) - 16 (903.3 Y for Y <= 0.008856), a = 500 (f(X) - f(Y)),
+// b = 200 (f(Y) - f(Z)), f(t) = t^(1/3) (7.787 t + 16/116 for t <= 0.008856).
+cv::Vec3d labOf(const cv::Vec3d& bgr) {
+  auto lin = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+  const double b = lin(bgr[0]), g = lin(bgr[1]), r = lin(bgr[2]);
+  const double X = (0.412453 * r + 0.357580 * g + 0.180423 * b) / 0.950456;
+  const double Y = 0.212671 * r + 0.715160 * g + 0.072169 * b;
+  const double Z = (0.019334 * r + 0.119193 * g + 0.950227 * b) / 1.088754;
+  auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116.0; };
+  const double L = Y > 0.008856 ? 116.0 * std::cbrt(Y) - 16.0 : 903.3 * Y;
+  return {L, 500.0 * (f(X) - f(Y)), 200.0 * (f(Y) - f(Z))};
+}
+
+RefImage toLab(const RefImage& bgr) {
+  RefImage r = bgr;
+  for (auto& p : r.px) p = labOf(p);
+  return r;
+}
+
+cv::Vec3d meanOf(const RefImage& m) {
+  cv::Vec3d s(0, 0, 0);
+  for (const auto& p : m.px) s += p;
+  return s / static_cast<double>(m.px.size());
+}
+
+// Reflect about the edge pixel (..., 2, 1 | 0, 1, 2, ...), repeatedly for
+// kernels longer than the image.
+int reflect101(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+  return i;
+}
+
+// The separable convolution with the symmetric kernel k along x, then y.
+RefImage convolve(const RefImage& in, const std::vector<double>& k) {
+  const int R = static_cast<int>(k.size()) / 2;
+  RefImage tmp = in, out = in;
+  for (int y = 0; y < in.rows; ++y)
+    for (int x = 0; x < in.cols; ++x) {
+      cv::Vec3d s(0, 0, 0);
+      for (int d = -R; d <= R; ++d)
+        s += k[static_cast<size_t>(d + R)] * in.at(y, reflect101(x + d, in.cols));
+      tmp.at(y, x) = s;
+    }
+  for (int y = 0; y < in.rows; ++y)
+    for (int x = 0; x < in.cols; ++x) {
+      cv::Vec3d s(0, 0, 0);
+      for (int d = -R; d <= R; ++d)
+        s += k[static_cast<size_t>(d + R)] * tmp.at(reflect101(y + d, in.rows), x);
+      out.at(y, x) = s;
+    }
+  return out;
+}
+
+// A sampled Gaussian over +-4 sigma (the extent cv::GaussianBlur gives float
+// images: size round(8 sigma + 1), made odd), normalised to sum one.
+std::vector<double> gaussianKernel(double sigma) {
+  const int size = static_cast<int>(std::lround(8 * sigma + 1)) | 1;
+  const int R = size / 2;
+  std::vector<double> k;
+  double sum = 0;
+  for (int d = -R; d <= R; ++d) {
+    k.push_back(std::exp(-d * d / (2 * sigma * sigma)));
+    sum += k.back();
+  }
+  for (double& v : k) v /= sum;
+  return k;
+}
+
+TEST(FtLab, OpenCvFloatLabAgreesWithThePlainFormulas) {
+  // Colours across the gamut, including dark ones on the linear segments.
+  cv::Mat3b m(4, 6);
+  std::mt19937 rng(11);
+  for (auto& p : m)
+    p = cv::Vec3b(static_cast<uint8_t>(rng() % 256),
+                  static_cast<uint8_t>(rng() % 256),
+                  static_cast<uint8_t>(rng() % 256));
+  m(0, 0) = {3, 5, 2};
+  m(0, 1) = {0, 0, 9};
+  const cv::Mat3f lab = labImage(m);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) {
+      const cv::Vec3d want = labOf(cv::Vec3d(m(y, x)[0], m(y, x)[1], m(y, x)[2]) / 255.0);
+      // OpenCV interpolates a 33^3 table for sRGB float input: within 0.6
+      // Lab units of the formulas (0.53 worst seen over 65536 colours).
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(lab(y, x)[c], want[c], 0.6) << y << " " << x << " " << c;
+    }
+  // The formulas themselves against the known Lab of sRGB red, (53.2408, 80.0925, 67.2032).
+  const cv::Vec3d red = labOf({0, 0, 1});
+  EXPECT_NEAR(red[0], 53.2408, 0.01);
+  EXPECT_NEAR(red[1], 80.0925, 0.01);
+  EXPECT_NEAR(red[2], 67.2032, 0.01);
+}
 
 TEST(FtLab, OpenCvFloatLabIsGammaLinearisedSrgbD65) {
   // Known CIE Lab (D65) of the sRGB primaries and white.
@@ -172,24 +289,83 @@ TEST(FtSaliency, UniformImageHasZeroSaliencyInBothBands) {
     }
 }
 
-TEST(FtSaliency, DogMatchesThePlainFormula) {
-  // |G_1 * Lab - G_2 * Lab| against a reference built from OpenCV blurs.
-  const cv::Mat3b img = disc({64, 48}, {200, 200, 200}, {0, 160, 0}, {30, 20}, 8);
+TEST(FtSaliency, MeanBandAgreesWithAPlainReferenceAtEveryPixel) {
+  // Achanta's map |mean Lab - B * Lab| (smoothing in Lab) and |mean Lab -
+  // Lab(B * sRGB)| (smoothing in sRGB), B the 5x5 binomial, by the test's own
+  // Lab conversion and convolution loops.
+  // Colour noise on the background reaches the borders, so the border rule
+  // (reflection about the edge pixel) shows.
+  cv::Mat3b img = disc({40, 30}, {200, 180, 60}, {30, 60, 230}, {24.3, 13.7}, 7);
+  std::mt19937 rng(12);
+  for (auto& p : img)
+    if (p == cv::Vec3b(200, 180, 60))
+      for (int c = 0; c < 3; ++c)
+        p[c] = static_cast<uint8_t>(p[c] + static_cast<int>(rng() % 51) - 25);
+  const RefImage srgb = fromBgr8(img);
+  const RefImage lab = toLab(srgb);
+  const cv::Vec3d mean = meanOf(lab);
+  const std::vector<double> binomial = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
+  for (const char* space : {"lab", "rgb"}) {
+    FtProfileOptions o = profileOptions(4);
+    o.smooth_space = space;
+    const RefImage smoothed =
+        std::string(space) == "lab" ? convolve(lab, binomial) : toLab(convolve(srgb, binomial));
+    const cv::Mat1f s = ftSaliency(img, o);
+    ASSERT_EQ(s.size(), img.size());
+    double max_err = 0, hi = 0;
+    for (int y = 0; y < s.rows; ++y)
+      for (int x = 0; x < s.cols; ++x) {
+        const double want = cv::norm(smoothed.at(y, x) - mean);
+        max_err = std::max(max_err, std::abs(s(y, x) - want));
+        hi = std::max(hi, want);
+      }
+    EXPECT_LT(max_err, 0.4)
+        << space;  // Lab units (0.18 seen): OpenCV's float Lab is a table fit (FtLab above)
+    EXPECT_GT(hi, 50.0) << space;  // the disc stands out: the comparison is not of zeros
+  }
+}
+
+TEST(FtSaliency, DogAgreesWithAPlainReferenceAtEveryPixel) {
+  // |G_1 * Lab - G_2 * Lab| by the test's own Gaussian loops, at the full
+  // resolution and on a map reduced by 2, where the sigmas (input pixels)
+  // halve. The image is made of 2x2 blocks so the reduction is exact.
+  cv::Mat3b img(64, 96);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 96; ++x) {
+      const int by = y / 2, bx = x / 2;
+      const bool in = (bx - 30) * (bx - 30) + (by - 14) * (by - 14) <= 36;
+      img(y, x) =
+          in ? cv::Vec3b(0, 160, 0)
+             : cv::Vec3b(static_cast<uint8_t>(150 + bx), 200, static_cast<uint8_t>(200 - by));
+    }
   FtProfileOptions o = profileOptions(8);
   o.saliency_band = "dog";
   o.dog_sigma_1 = 1.5;
   o.dog_sigma_2 = 6.0;
-  const cv::Mat1f s = ftSaliency(img, o);
-  const cv::Mat3f lab = labImage(img);
-  cv::Mat3f g1, g2;
-  cv::GaussianBlur(lab, g1, cv::Size(0, 0), 1.5, 1.5, cv::BORDER_REFLECT_101);
-  cv::GaussianBlur(lab, g2, cv::Size(0, 0), 6.0, 6.0, cv::BORDER_REFLECT_101);
-  double max_err = 0;
-  for (int y = 0; y < s.rows; ++y)
-    for (int x = 0; x < s.cols; ++x) max_err = std::max(max_err, std::abs(s(y, x) - cv::norm(g1(y, x) - g2(y, x))));
-  EXPECT_LT(max_err, 1e-3);
-  // The band-pass responds at the disc, not at the far corner.
-  EXPECT_GT(s(20, 30 - 8), 10 * s(45, 60) + 1.0);  // (row, col)
+  for (double scale : {1.0, 0.5}) {
+    o.saliency_scale = scale;
+    cv::Mat3b small(static_cast<int>(64 * scale), static_cast<int>(96 * scale));
+    for (int y = 0; y < small.rows; ++y)
+      for (int x = 0; x < small.cols; ++x)
+        small(y, x) = img(static_cast<int>(y / scale), static_cast<int>(x / scale));
+    const RefImage lab = toLab(fromBgr8(small));
+    const RefImage g1 = convolve(lab, gaussianKernel(1.5 * scale)),
+                   g2 = convolve(lab, gaussianKernel(6.0 * scale));
+    const cv::Mat1f s = ftSaliency(img, o);
+    ASSERT_EQ(s.size(), small.size()) << scale;
+    double max_err = 0;
+    for (int y = 0; y < s.rows; ++y)
+      for (int x = 0; x < s.cols; ++x)
+        max_err = std::max(max_err, std::abs(s(y, x) - cv::norm(g1.at(y, x) - g2.at(y, x))));
+    EXPECT_LT(max_err, 0.1)
+        << scale;  // Lab units (0.013 seen); the table's error mostly cancels in the difference
+    // The band-pass responds at the disc (centre x 61, y 29, radius 12), not
+    // far from it.
+    const auto at = [&](int y, int x) {
+      return s(static_cast<int>(y * scale), static_cast<int>(x * scale));
+    };
+    EXPECT_GT(at(29, 61), 10 * at(50, 10) + 1.0) << scale;
+  }
 }
 
 TEST(FtProfile, ReducedResolutionGivesNearlyTheSameProfile) {
@@ -245,21 +421,55 @@ TEST(FtProfile, FactoryOptionsAndComparison) {
 }
 
 TEST(FtProfile, CellScaling) {
+  // Cells of 20 x 40 pixels of the test's own saliency map, scaled three ways.
   const cv::Mat3b img = disc({80, 40}, {128, 128, 128}, {40, 40, 220}, {40, 20}, 12);
+  const RefImage lab = toLab(fromBgr8(img));
+  const cv::Vec3d mean = meanOf(lab);
+  const RefImage smoothed = convolve(lab, {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0});
+  double ref[4] = {0, 0, 0, 0}, hi = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 80; ++x) {
+      const double s = cv::norm(smoothed.at(y, x) - mean);
+      ref[x / 20] += s / (20 * 40);
+      hi = std::max(hi, s);
+    }
+  ASSERT_GT(ref[1],
+            10.0);  // the disc (x 28..52) fills cells 1 and 2 with saliency above 10 Lab units
   FtProfileOptions o = profileOptions(4);
-  const FtProfile lab_scaled(o);
-  const cv::Mat1f s = lab_scaled.saliencyMap(img);
-  const auto ref = areaMeans(s, 4, 1);
-  const auto a = lab_scaled.computeDense(img).values;
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(a[i], ref[i] / 100.0, 1e-12);
+  const auto a = FtProfile(o).computeDense(img).values;  // "lab": S / 100
+  ASSERT_EQ(a.size(), 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(a[i], ref[i] / 100.0, 0.002) << i;  // 0.2 Lab units
   o.saliency_lab_scale = 10.0;  // cells above 10 Lab units clip to 1
   const auto b = FtProfile(o).computeDense(img).values;
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b[i], std::min(1.0, ref[i] / 10.0), 1e-12);
-  o.saliency_normalisation = "max";
-  double hi = 0;
-  cv::minMaxLoc(s, nullptr, &hi);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b[i], std::min(1.0, ref[i] / 10.0), 0.02) << i;
+  EXPECT_DOUBLE_EQ(b[1], 1.0);
+  o.saliency_normalisation = "max";  // S / the map's maximum
   const auto c = FtProfile(o).computeDense(img).values;
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(c[i], ref[i] / hi, 1e-12);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(c[i], ref[i] / hi, 0.005) << i;
+}
+
+TEST(FtProfile, MapSizeFollowsTheScaleAndTheWidthLimit) {
+  FtProfileOptions o = profileOptions(60, 10);
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(640, 480));
+  o.saliency_scale = 0.5;
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(320, 240));
+  o.saliency_max_width = 400;  // 320 is within the limit
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(320, 240));
+  o.saliency_max_width = 200;  // the limit binds, aspect kept: 480 * 200 / 640 = 150
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(200, 150));
+  o.saliency_scale = 1.0;
+  o.saliency_max_width = 640;  // exactly the width: unchanged
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(640, 480));
+  o.saliency_max_width = 639;  // one less: 480 * 639 / 640 = 479.25
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(639, 479));
+  o.saliency_max_width = 160;
+  EXPECT_EQ(o.mapSize({640, 480}, "t"), cv::Size(160, 120));
+  // The map must hold the grid: 60 x 10 cells need 60 x 10 pixels.
+  o.saliency_max_width = 0;
+  o.saliency_scale = 0.25;
+  EXPECT_EQ(o.mapSize({240, 40}, "t"), cv::Size(60, 10));
+  EXPECT_THROW(o.mapSize({236, 40}, "t"), Error);  // 59 x 10
+  EXPECT_THROW(o.mapSize({240, 36}, "t"), Error);  // 60 x 9
 }
 
 TEST(FtProfile, OptionsOutOfRangeNameTheKeyAndRange) {

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "common/error.h"
 #include "datasets/sequence.h"
@@ -161,7 +162,16 @@ TEST(GaborGrid, InvariantToABrightnessGain) {
 
 // ---- A plain reference: direct loops, no OpenCV filtering. ----
 
-std::vector<double> reference(const cv::Mat1b& image, const GaborGridOptions& o) {
+// The stages of the plain reference: the z-scored input, the competed
+// responses over the valid region (VW x VH, starting m pixels in), the units.
+struct Reference {
+  std::vector<double> z;
+  int m = 0, VW = 0, VH = 0;
+  std::vector<std::vector<double>> r;
+  std::vector<double> units;
+};
+
+Reference reference(const cv::Mat1b& image, const GaborGridOptions& o) {
   const int W = image.cols, H = image.rows;
   std::vector<double> z(static_cast<size_t>(W * H));
   double mean = 0;
@@ -241,14 +251,14 @@ std::vector<double> reference(const cv::Mat1b& image, const GaborGridOptions& o)
           }
         out.push_back(std::tanh(sum));
       }
-  return out;
+  return {z, m, VW, VH, r, out};
 }
 
 void expectAgreesWithReference(const Json& j, cv::Size size, unsigned seed) {
   const GaborGridOptions o = optionsFromJson<GaborGridOptions>(j, "gabor_grid");
   const GaborGrid g(o);
   const cv::Mat1b image = randomImage(size, 1, seed);
-  const std::vector<double> want = reference(image, o);
+  const std::vector<double> want = reference(image, o).units;
   const DenseDescriptor got = g.computeDense(image);
   ASSERT_EQ(got.values.size(), want.size());
   double active = 0;
@@ -324,15 +334,189 @@ TEST(GaborGrid, BadOptionsRejected) {
 }
 
 TEST(GaborGrid, StagesShowInputLayersAndGrids) {
-  const GaborGrid g = make();
-  const std::vector<Stage> s = g.stages(randomImage({160, 120}, 3, 8));
+  // A 64x48 grey frame (no resampling) against the plain reference: the
+  // input as z-scores over -3..3, each layer's r over 0..(largest r), each
+  // grid of units over 0..1, enlarged 6, 6 and 32 times.
+  const GaborGridOptions o = optionsFromJson<GaborGridOptions>(Json::object(), "gabor_grid");
+  const GaborGrid g(o);
+  const cv::Mat1b image = randomImage({64, 48}, 1, 8);
+  const Reference ref = reference(image, o);
+  const std::vector<Stage> s = g.stages(image);
   ASSERT_EQ(s.size(), 5u);  // input, then response and grid of each layer
-  for (const Stage& st : s) {
-    EXPECT_FALSE(st.image.empty()) << st.name;
-    EXPECT_EQ(st.image.depth(), CV_8U) << st.name;
+  EXPECT_EQ(s[0].name, "input, z-score -3..3");
+  EXPECT_EQ(s[1].name, "edges at 0 deg: r after competition");
+  EXPECT_EQ(s[2].name, "edges at 0 deg: complex cells 0..1");
+  EXPECT_EQ(s[3].name, "edges at 90 deg: r after competition");
+  EXPECT_EQ(s[4].name, "edges at 90 deg: complex cells 0..1");
+  for (const Stage& st : s) EXPECT_EQ(st.image.type(), CV_8UC1) << st.name;
+  ASSERT_EQ(s[0].image.size(), cv::Size(64 * 6, 48 * 6));
+  ASSERT_EQ(s[1].image.size(), cv::Size(54 * 6, 38 * 6));  // the valid region, 5 pixels in
+  ASSERT_EQ(s[3].image.size(), cv::Size(54 * 6, 38 * 6));
+  ASSERT_EQ(s[2].image.size(), cv::Size(9 * 32, 6 * 32));
+  ASSERT_EQ(s[4].image.size(), cv::Size(9 * 32, 6 * 32));
+  // Each shown pixel is a zoom x zoom block: check its first and last pixel.
+  const auto block = [](const cv::Mat& m, int zoom, int y, int x, double want) {
+    for (const auto& [dy, dx] : {std::pair{0, 0}, std::pair{zoom - 1, zoom - 1}}) {
+      const int got = m.at<uint8_t>(y * zoom + dy, x * zoom + dx);
+      if (std::abs(got - want) > 1.0)
+        return ::testing::AssertionFailure()
+               << "(" << y << ", " << x << "): " << got << " vs " << want;
+    }
+    return ::testing::AssertionSuccess();
+  };
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const double z = ref.z[static_cast<size_t>(y * 64 + x)];
+      ASSERT_LT(std::abs(z), 3.0);  // no saturation: the byte shows z
+      EXPECT_TRUE(block(s[0].image, 6, y, x, (z + 3) * 255 / 6));
+    }
+  double hi = 0;
+  for (const auto& layer : ref.r) hi = std::max(hi, *std::max_element(layer.begin(), layer.end()));
+  ASSERT_GT(hi, 1.0);
+  for (int l = 0; l < 2; ++l) {
+    for (int y = 0; y < ref.VH; ++y)
+      for (int x = 0; x < ref.VW; ++x)
+        EXPECT_TRUE(
+            block(s[1 + 2 * l].image,
+                  6,
+                  y,
+                  x,
+                  ref.r[static_cast<size_t>(l)][static_cast<size_t>(y * ref.VW + x)] * 255 / hi));
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 9; ++j)
+        EXPECT_TRUE(block(s[2 + 2 * l].image,
+                          32,
+                          i,
+                          j,
+                          ref.units[static_cast<size_t>((l * 6 + i) * 9 + j)] * 255));
   }
-  EXPECT_NE(s[1].name.find("edges at 0 deg"), std::string::npos);
-  EXPECT_NE(s[4].name.find("edges at 90 deg"), std::string::npos);
+  // With scales, the labels name the scale: layer 5 of 2 scales x 4 orientations is scale 1 at 45
+  // deg.
+  const std::vector<Stage> t =
+      make({{"filter_size", 7}, {"scales", 2}, {"orientations", 4}}).stages(image);
+  ASSERT_EQ(t.size(), 17u);
+  EXPECT_EQ(t[1 + 2 * 5].name, "scale 1, edges at 45 deg: r after competition");
+}
+
+TEST(GaborGrid, BlankMeansEveryUnitBelowTheThreshold) {
+  // The quantity compared with blank_threshold (0.05) is the largest unit.
+  const GaborGrid g = make();
+  const auto frame = [](double largest) {
+    DenseDescriptor d{12, 9, std::vector<double>(108, 0.01)};
+    d.values[57] = largest;
+    return DescriptorValue(d);
+  };
+  EXPECT_TRUE(g.isBlank(frame(0.04)));   // just below
+  EXPECT_FALSE(g.isBlank(frame(0.06)));  // just above
+  EXPECT_FALSE(g.isBlank(frame(0.05)));  // equal is not below
+  EXPECT_TRUE(g.isBlank(frame(std::nextafter(0.05, 0.0))));
+  const GaborGrid g2 = make({{"blank_threshold", 0.2}});
+  EXPECT_TRUE(g2.isBlank(frame(0.15)));
+  EXPECT_FALSE(g2.isBlank(frame(0.25)));
+  EXPECT_FALSE(g.isBlank(DescriptorValue(FeatureSet{})));  // no dense units: never blank
+}
+
+TEST(GaborGrid, OneResponsePixelGivesHandComputedUnitsAndBlankness) {
+  // Defaults: margin 5, cell (0, 0) centred at image (7.5, 8.5). A single r at
+  // response pixel (x 2, y 3), image (7, 8), sits half a pixel from that
+  // centre each way: weight exp(-(0.25 + 0.25) / (2 s^2)) / (2 pi s^2), s = 3,
+  // = exp(-1/36) / (18 pi) = 0.0171995; the unit is tanh(weight r).
+  const GaborGrid g = make();
+  ASSERT_DOUBLE_EQ(g.layout().x0, 7.5);
+  ASSERT_DOUBLE_EQ(g.layout().y0, 8.5);
+  const auto units = [&](float r) {
+    std::vector<cv::Mat1f> resp;
+    for (int l = 0; l < 2; ++l) resp.push_back(cv::Mat1f(38, 54, 0.0f));
+    resp[0](3, 2) = r;
+    return g.pool(resp);
+  };
+  const double pi = std::numbers::pi;
+  const double w00 = std::exp(-1.0 / 36) / (18 * pi);
+  ASSERT_NEAR(w00, 0.0171995, 1e-7);
+  const double w01 =
+      std::exp(-(6.5 * 6.5 + 0.25) / 18) / (18 * pi);  // cell (0, 1) at x 13.5: 0.0016680
+  const double w11 = std::exp(-(2 * 6.5 * 6.5) / 18) / (18 * pi);  // cell (1, 1): 0.000162
+  const DenseDescriptor four = units(4.0f);
+  EXPECT_NEAR(four.values[0], std::tanh(4 * w00), 1e-6);  // 0.068692
+  EXPECT_NEAR(four.values[1], std::tanh(4 * w01), 1e-6);  // x 13.5: d = 6.5 < 3 s
+  EXPECT_NEAR(four.values[9], std::tanh(4 * w01), 1e-6);  // cell (1, 0) at y 14.5
+  EXPECT_NEAR(four.values[10], std::tanh(4 * w11), 1e-6);
+  EXPECT_EQ(four.values[2], 0.0);  // x 19.5: d = 12.5 > 3 s, outside the receptive field
+  for (size_t i = 54; i < 108; ++i) EXPECT_EQ(four.values[i], 0.0);  // the other layer
+  EXPECT_FALSE(g.isBlank(DescriptorValue(four)));                    // 0.0687 >= 0.05
+  const DenseDescriptor two = units(2.0f);
+  EXPECT_NEAR(two.values[0], std::tanh(2 * w00), 1e-6);  // 0.034385
+  EXPECT_TRUE(g.isBlank(DescriptorValue(two)));          // < 0.05
+  // delta = 0.7: r below it is not pooled; at or above it is.
+  EXPECT_EQ(units(0.69f).values[0], 0.0);
+  EXPECT_NEAR(units(0.7f).values[0], std::tanh(0.7f * w00), 1e-7);
+  EXPECT_NEAR(units(0.71f).values[0], std::tanh(0.71f * w00), 1e-7);
+}
+
+// A BGR image whose channel mean is exactly `t` at every pixel, the channels
+// differing by offsets that vary from pixel to pixel and sum to zero: any
+// other grey rule (one channel, other weights) sees a different image, and
+// not merely one with another gain or offset, which standardising removes.
+cv::Mat3b colourWithMean(const cv::Mat1b& t, unsigned seed) {
+  static const int kOffsets[4][3] = {{-40, 30, 10}, {20, -30, 10}, {0, 25, -25}, {-15, -15, 30}};
+  std::mt19937 rng(seed);
+  cv::Mat3b c(t.size());
+  for (int y = 0; y < t.rows; ++y)
+    for (int x = 0; x < t.cols; ++x) {
+      const int* d = kOffsets[rng() % 4];
+      for (int k = 0; k < 3; ++k) c(y, x)[k] = static_cast<uint8_t>(t(y, x) + d[k]);
+    }
+  return c;
+}
+
+TEST(GaborGrid, ColourFrameIsItsChannelMean) {
+  cv::Mat1b t(48, 64);
+  std::mt19937 rng(9);
+  for (auto& v : t) v = static_cast<uint8_t>(40 + rng() % 176);  // [40, 215]: offsets stay in range
+  const cv::Mat3b c = colourWithMean(t, 10);
+  const GaborGrid g = make();
+  const cv::Mat1f zc = g.normalisedInput(c), zt = g.normalisedInput(t);
+  // z at (0, 0) by hand from the grey values.
+  double mean = 0, var = 0;
+  for (uint8_t v : t) mean += v / 255.0;
+  mean /= 64 * 48;
+  for (uint8_t v : t) var += (v / 255.0 - mean) * (v / 255.0 - mean);
+  EXPECT_NEAR(zc(0, 0), (t(0, 0) / 255.0 - mean) / std::sqrt(var / (64 * 48)), 1e-5);
+  double max_diff = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      max_diff = std::max(max_diff, static_cast<double>(std::abs(zc(y, x) - zt(y, x))));
+  EXPECT_LT(max_diff, 1e-5);
+  const auto uc = g.computeDense(c).values, ut = g.computeDense(t).values;
+  for (size_t i = 0; i < uc.size(); ++i) EXPECT_NEAR(uc[i], ut[i], 1e-5) << i;
+  // Twice the size in 2x2 blocks: the area resize is exact, the grey the same.
+  cv::Mat3b big;
+  cv::resize(c, big, {128, 96}, 0, 0, cv::INTER_NEAREST);
+  const cv::Mat1f zb = g.normalisedInput(big);
+  max_diff = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      max_diff = std::max(max_diff, static_cast<double>(std::abs(zb(y, x) - zt(y, x))));
+  EXPECT_LT(max_diff, 1e-5);
+}
+
+TEST(GaborGrid, FaintFramesAreScaledByTheStdFloor) {
+  // Two grey levels in alternate columns: the std (grey / 255) is half their
+  // difference. Above min_std 0.01 the input is +-1; below it, +-std / 0.01.
+  const auto input = [](int lo, int hi) {
+    cv::Mat1b m(48, 64);
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x) m(y, x) = static_cast<uint8_t>(x % 2 ? hi : lo);
+    return make().normalisedInput(m);
+  };
+  const cv::Mat1f above = input(120, 126);  // std 3 / 255 = 0.01176
+  EXPECT_NEAR(above(0, 0), -1.0, 1e-5);
+  EXPECT_NEAR(above(0, 1), 1.0, 1e-5);
+  const cv::Mat1f below = input(122, 126);  // std 2 / 255 = 0.00784: (2 / 255) / 0.01 = 0.784314
+  EXPECT_NEAR(below(0, 0), -0.784314, 1e-5);
+  EXPECT_NEAR(below(5, 7), 0.784314, 1e-5);
+  const cv::Mat1f faint = input(127, 128);  // std 0.5 / 255: 0.196078
+  EXPECT_NEAR(faint(0, 1), 0.196078, 1e-5);
 }
 
 TEST(GaborGrid, CorridorFramesCarryInformation) {
