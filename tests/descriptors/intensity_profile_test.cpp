@@ -10,6 +10,7 @@
 #include "descriptors/descriptor.h"
 #include "descriptors/preprocess.h"
 #include "descriptors/presets.h"
+#include "tests/support/colour_frames.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -157,22 +158,6 @@ TEST(IntensityProfile, CropOutsideTheImageNamesTheKey) {
   EXPECT_NE(configError([&] { q.checkImageSize(cv::Size(32, 32)); }).find("template_x_size"), std::string::npos);
 }
 
-// A BGR image whose channel mean is exactly `t` at every pixel while the
-// channels differ from it (and from each other) by offsets that vary from
-// pixel to pixel and sum to zero: a grey rule other than (R + G + B) / 3
-// (one channel, other weights) sees a different, non-affine image.
-cv::Mat3b colourWithMean(const cv::Mat1b& t, unsigned seed) {
-  static const int kOffsets[4][3] = {{-40, 30, 10}, {20, -30, 10}, {0, 25, -25}, {-15, -15, 30}};
-  std::mt19937 rng(seed);
-  cv::Mat3b c(t.size());
-  for (int y = 0; y < t.rows; ++y)
-    for (int x = 0; x < t.cols; ++x) {
-      const int* d = kOffsets[rng() % 4];
-      for (int k = 0; k < 3; ++k) c(y, x)[k] = static_cast<uint8_t>(t(y, x) + d[k]);
-    }
-  return c;
-}
-
 // Grey values in [40, 215], so every offset above stays in [0, 255].
 cv::Mat1b midTexture(int rows, int cols, int seed) {
   cv::Mat1b m(rows, cols);
@@ -183,7 +168,7 @@ cv::Mat1b midTexture(int rows, int cols, int seed) {
 
 TEST(IntensityProfile, ColourFrameIsItsChannelMeanOnTheTemplateAndTheStage) {
   const cv::Mat1b t = midTexture(40, 60, 5);
-  const cv::Mat3b c = colourWithMean(t, 6);
+  const cv::Mat3b c = testing::colourWithMean(t, 6);
   auto p = make({{"image_crop_x_min", 6},
                  {"image_crop_y_min", 4},
                  {"template_x_size", 9},

@@ -15,6 +15,7 @@
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
 #include "tests/support/shared_data.h"
+#include "tests/support/colour_frames.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -453,27 +454,11 @@ TEST(GaborGrid, OneResponsePixelGivesHandComputedUnitsAndBlankness) {
   EXPECT_NEAR(units(0.71f).values[0], std::tanh(0.71f * w00), 1e-7);
 }
 
-// A BGR image whose channel mean is exactly `t` at every pixel, the channels
-// differing by offsets that vary from pixel to pixel and sum to zero: any
-// other grey rule (one channel, other weights) sees a different image, and
-// not merely one with another gain or offset, which standardising removes.
-cv::Mat3b colourWithMean(const cv::Mat1b& t, unsigned seed) {
-  static const int kOffsets[4][3] = {{-40, 30, 10}, {20, -30, 10}, {0, 25, -25}, {-15, -15, 30}};
-  std::mt19937 rng(seed);
-  cv::Mat3b c(t.size());
-  for (int y = 0; y < t.rows; ++y)
-    for (int x = 0; x < t.cols; ++x) {
-      const int* d = kOffsets[rng() % 4];
-      for (int k = 0; k < 3; ++k) c(y, x)[k] = static_cast<uint8_t>(t(y, x) + d[k]);
-    }
-  return c;
-}
-
 TEST(GaborGrid, ColourFrameIsItsChannelMean) {
   cv::Mat1b t(48, 64);
   std::mt19937 rng(9);
   for (auto& v : t) v = static_cast<uint8_t>(40 + rng() % 176);  // [40, 215]: offsets stay in range
-  const cv::Mat3b c = colourWithMean(t, 10);
+  const cv::Mat3b c = testing::colourWithMean(t, 10);
   const GaborGrid g = make();
   const cv::Mat1f zc = g.normalisedInput(c), zt = g.normalisedInput(t);
   // z at (0, 0) by hand from the grey values.

@@ -189,9 +189,9 @@ TEST(FeatureStore, DISABLED_NeighboursAreDistinctStoredFeatures) {
   // feature_store.h: "each query feature's lsh_neighbours nearest stored
   // features ... vote". With 4 tables, FLANN's knnSearch returns the 1-bit
   // copy once per table that holds it, so it fills both neighbour slots and
-  // the 2-bit copy (template 1) gets no vote: this returns {0}. Disabled
-  // until the lead decides (a production change: deduplicate FLANN's
-  // neighbours in matching/flann_lsh.cpp or feature_store.cpp).
+  // the 2-bit copy (template 1) gets no vote: this returns {0}. Disabled:
+  // a known bug (docs/testing.md), left for the store issue, which replaces
+  // the LSH index; enable it with the fix.
   std::mt19937 rng(24);
   const cv::Mat f = testing::randomRows(rng, 1);
   FeatureMatching m = opts("lsh");
