@@ -45,7 +45,7 @@ Json softwareJson() {
                                 std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
                                 std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
           {"compiler", __VERSION__},
-          {"avx2", matching::cpuHasAvx2()}};
+          {"sad_kernel", matching::toString(matching::fastestSadKernel())}};
 }
 
 }  // namespace

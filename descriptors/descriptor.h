@@ -38,6 +38,8 @@ struct ShiftedSad {
   double value_max = 1.0;  // upper end of the cell values, for 8-bit quantisation
   bool total = false;      // error is the sum of absolute differences, not their mean
   bool mean_gate = true;   // learning mode skips templates whose mean differs by > threshold + 0.005
+  bool full_overlap = false;  // non-panoramic: compare the whole overlap of each shift (X - |shift|
+                              // columns, Yu et al. 2020 eq. 3), not the central X - 2s columns
   int rows = 0;            // template rows, cells
   int cols = 0;            // template columns, cells
 };

@@ -1,4 +1,4 @@
-// Compiled with -mavx2; called only after cpuHasAvx2(). Uses no inline code
+// Compiled with -mavx2; called only after cpuSupports(kAvx2). Uses no inline code
 // from headers other than the intrinsics, so no AVX2 instructions leak into
 // functions shared with other translation units.
 #include <immintrin.h>

@@ -6,19 +6,33 @@
 #include <numbers>
 
 #include "common/error.h"
-#include "matching/sad_kernels.h"
 
 namespace ratvision::matching {
 namespace {
 constexpr double kMeanGateEpsilon = 0.005;  // OpenRatSLAM's slack on the mean gate
 constexpr size_t kPadding = 32;             // the AVX2 kernel reads past a run's end
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Added to the quantisation bound, byte units per compared cell: covers the
+// rounding of the double sums and of the bound itself, which is smaller by
+// many orders of magnitude.
+constexpr double kBoundSlack = 0.01;
+constexpr uint32_t kScanChunk = 512;  // templates per kernel call with full overlap
+
+// Ranking of exact comparisons: the key, then the lowest id.
+template <class T>
+bool rankedBefore(const T& a, const T& b) {
+  return a.key < b.key || (a.key == b.key && a.id < b.id);
+}
 }  // namespace
 
 TemplateStore::TemplateStore(int rows, int cols, const descriptors::ShiftedSad& comparison,
-                             StorePath path)
-    : rows_(rows), cols_(cols), cmp_(comparison), path_(path), avx2_(cpuHasAvx2()) {
+                             StorePath path, std::optional<SadKernel> kernel)
+    : rows_(rows), cols_(cols), cmp_(comparison), path_(path), kernel_(kernel.value_or(fastestSadKernel())) {
   if (rows < 1 || cols < 1) throwConfig("template store: template size must be positive");
   if (cmp_.step < 1) throwConfig("template store: step must be >= 1");
+  if (!cpuSupports(kernel_)) throwConfig("template store: this CPU has no " + toString(kernel_) + " kernel");
+  if (cmp_.full_overlap && (cmp_.panoramic || cmp_.total))
+    throwConfig("template store: full overlap applies to non-panoramic mean errors only");
   if (cmp_.panoramic) {
     num_offsets_ = (cols_ - 1) / cmp_.step + 1;
     compared_cells_ = rows_ * cols_;
@@ -26,11 +40,55 @@ TemplateStore::TemplateStore(int rows, int cols, const descriptors::ShiftedSad& 
   } else {
     if (cols_ - 2 * cmp_.shift < 1) throwConfig("template store: shift leaves no columns to compare");
     num_offsets_ = 2 * cmp_.shift / cmp_.step + 1;
-    compared_cells_ = rows_ * (cols_ - 2 * cmp_.shift);
+    compared_cells_ = rows_ * (cmp_.full_overlap ? cols_ : cols_ - 2 * cmp_.shift);
     block_bytes_ = static_cast<size_t>(rows_) * cols_;
   }
   quant_scale_ = 255.0 / cmp_.value_max;
   if (path_ == StorePath::kFast) bytes_.resize(kPadding, 0);
+}
+
+// The cells in column-major order as bytes on the store's scale. `residual`
+// receives the bound on the rounding error per compared cell, the largest
+// over the offsets: |byte - value * scale| summed over the cells that an
+// offset compares (the query's or the template's, as `as_query` says),
+// divided by their number. A value that is not finite makes it infinite, so
+// that such a template is always re-scored.
+std::vector<uint8_t> TemplateStore::quantise(const std::vector<double>& values, bool as_query,
+                                             double* residual) const {
+  std::vector<uint8_t> bytes(values.size());
+  std::vector<double> col_residual(cols_, 0.0);
+  size_t i = 0;
+  for (int x = 0; x < cols_; ++x)
+    for (int y = 0; y < rows_; ++y) {
+      const double v = values[static_cast<size_t>(y) * cols_ + x] * quant_scale_;
+      if (!std::isfinite(v)) {
+        bytes[i++] = 0;
+        col_residual[x] = kInf;
+        continue;
+      }
+      const double b = std::round(std::clamp(v, 0.0, 255.0));
+      bytes[i++] = static_cast<uint8_t>(b);
+      col_residual[x] += std::abs(b - v);
+    }
+  auto perCell = [&](int first, int count) {
+    double s = 0;
+    for (int x = first; x < first + count; ++x) s += col_residual[x];
+    return s / (static_cast<double>(count) * rows_);
+  };
+  double worst = 0;
+  for (int oi = 0; oi < num_offsets_; ++oi) {
+    const int o = oi * cmp_.step;
+    if (cmp_.panoramic) {
+      worst = perCell(0, cols_);  // every cell at every offset
+    } else if (cmp_.full_overlap) {
+      const int sh = o - cmp_.shift;  // template column = query column + sh
+      worst = std::max(worst, perCell(std::max(0, as_query ? -sh : sh), cols_ - std::abs(sh)));
+    } else {
+      worst = std::max(worst, perCell(as_query ? cmp_.shift : o, cols_ - 2 * cmp_.shift));
+    }
+  }
+  *residual = worst;
+  return bytes;
 }
 
 PreparedQuery TemplateStore::prepare(const descriptors::DenseDescriptor& d) const {
@@ -41,156 +99,216 @@ PreparedQuery TemplateStore::prepare(const descriptors::DenseDescriptor& d) cons
   double sum = 0;
   for (double v : d.values) sum += v;
   q.mean = sum / static_cast<double>(d.values.size());
-  if (path_ == StorePath::kExact) {
-    q.values = d.values;
-    return q;
+  q.values = d.values;
+  if (path_ == StorePath::kFast) {
+    q.bytes = quantise(d.values, true, &q.residual);
+    q.bytes.resize(q.bytes.size() + kPadding, 0);
   }
-  const int first_col = cmp_.panoramic ? 0 : cmp_.shift;
-  const int ncols = cmp_.panoramic ? cols_ : cols_ - 2 * cmp_.shift;
-  q.bytes.assign(static_cast<size_t>(ncols) * rows_ + kPadding, 0);
-  size_t i = 0;
-  for (int x = first_col; x < first_col + ncols; ++x)
-    for (int y = 0; y < rows_; ++y) {
-      double v = std::clamp(d.values[static_cast<size_t>(y) * cols_ + x] * quant_scale_, 0.0, 255.0);
-      q.bytes[i++] = static_cast<uint8_t>(std::lround(v));
-    }
   return q;
 }
 
 uint32_t TemplateStore::add(const descriptors::DenseDescriptor& d) {
-  PreparedQuery q = prepare(d);
+  const PreparedQuery q = prepare(d);  // checks the size, computes the mean
   means_.push_back(q.mean);
-  if (path_ == StorePath::kExact) {
-    values_.insert(values_.end(), d.values.begin(), d.values.end());
-  } else {
+  values_.insert(values_.end(), d.values.begin(), d.values.end());
+  if (path_ == StorePath::kFast) {
     // Column-major block (twice over for panoramic), then keep the padding last.
+    double residual = 0;
+    const std::vector<uint8_t> block = quantise(d.values, false, &residual);
+    residuals_.push_back(residual);
     bytes_.resize(bytes_.size() - kPadding);
     const int reps = cmp_.panoramic ? 2 : 1;
-    for (int r = 0; r < reps; ++r)
-      for (int x = 0; x < cols_; ++x)
-        for (int y = 0; y < rows_; ++y) {
-          double v = std::clamp(d.values[static_cast<size_t>(y) * cols_ + x] * quant_scale_, 0.0, 255.0);
-          bytes_.push_back(static_cast<uint8_t>(std::lround(v)));
-        }
+    for (int r = 0; r < reps; ++r) bytes_.insert(bytes_.end(), block.begin(), block.end());
     bytes_.resize(bytes_.size() + kPadding, 0);
   }
   return static_cast<uint32_t>(means_.size() - 1);
 }
 
-bool TemplateStore::compareExactSum(const PreparedQuery& q, uint32_t id, double& min_sum,
-                                    int& min_offset) const {
-  // Sums in OpenRatSLAM's order (row by row) so the doubles agree to the
-  // bit; an offset replaces the incumbent only when strictly better, and a
-  // sum already above it stops early (it cannot win).
+// The exact comparison, in OpenRatSLAM's order (row by row, offsets
+// ascending, a strictly better offset replaces the incumbent). A sum that
+// already exceeds the template's best so far stops early, as in OpenRatSLAM,
+// and one that exceeds `cap` too: the template then cannot rank and its key
+// is reported as infinite.
+TemplateStore::Scored TemplateStore::scoreExact(const PreparedQuery& q, uint32_t id, double cap) const {
   const double* cur = q.values.data();
   const double* tpl = values_.data() + static_cast<size_t>(id) * rows_ * cols_;
   const int X = cols_;
-  bool improved = false;
+  Scored best{id, kInf, 0};
   for (int oi = 0; oi < num_offsets_; ++oi) {
     const int o = oi * cmp_.step;
     double s = 0;
+    if (cmp_.full_overlap) {
+      const int sh = o - cmp_.shift;
+      const int qc = std::max(0, -sh), tc = std::max(0, sh), n = X - std::abs(sh);
+      for (int y = 0; y < rows_; ++y)
+        for (int j = 0; j < n; ++j) s += std::abs(cur[y * X + qc + j] - tpl[y * X + tc + j]);
+      const double mean = s / (static_cast<double>(n) * rows_);
+      if (mean < best.key && !(mean > cap)) best = {id, mean, oi};
+      continue;
+    }
+    const double limit = std::min(best.key, cap);
     if (cmp_.panoramic) {
-      for (int y = 0; y < rows_ && !(s > min_sum); ++y)
+      for (int y = 0; y < rows_ && !(s > limit); ++y)
         for (int j = 0; j < X - o; ++j) s += std::abs(cur[y * X + j] - tpl[y * X + o + j]);
-      for (int y = 0; y < rows_ && !(s > min_sum); ++y)
+      for (int y = 0; y < rows_ && !(s > limit); ++y)
         for (int j = 0; j < o; ++j) s += std::abs(cur[y * X + X - o + j] - tpl[y * X + j]);
     } else {
       const int n = X - 2 * cmp_.shift;
-      for (int y = 0; y < rows_ && !(s > min_sum); ++y)
+      for (int y = 0; y < rows_ && !(s > limit); ++y)
         for (int j = 0; j < n; ++j) s += std::abs(cur[y * X + cmp_.shift + j] - tpl[y * X + o + j]);
     }
-    if (s < min_sum) {
-      min_sum = s;
-      min_offset = o;
-      improved = true;
-    }
+    if (s < best.key && !(s > cap)) best = {id, s, oi};
   }
-  return improved;
+  return best;
 }
 
-Match TemplateStore::exactMatch(uint32_t id, double sum, int offset) const {
+Match TemplateStore::toMatch(const Scored& s) const {
   Match m;
-  m.id = id;
-  m.error = cmp_.total ? sum : sum / compared_cells_;
-  m.shift = cmp_.panoramic ? offset : offset - cmp_.shift;
+  m.id = s.id;
+  m.error = (cmp_.total || cmp_.full_overlap) ? s.key : s.key / compared_cells_;
+  const int o = s.offset * cmp_.step;
+  m.shift = cmp_.panoramic ? o : o - cmp_.shift;
   return m;
 }
 
-Match TemplateStore::compareExact(const PreparedQuery& q, uint32_t id) const {
-  double sum = std::numeric_limits<double>::infinity();
-  int offset = 0;
-  compareExactSum(q, id, sum, offset);
-  return exactMatch(id, sum, offset);
+// The 8-bit scan: bounds on the exact key of every template [0, end) not
+// skipped. With a best 8-bit sum S over N cells per offset, the exact sum
+// lies within N * (query residual + template residual) / scale of S / scale,
+// because each cell's byte is within its residual of value * scale.
+void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::function<bool(uint32_t)>& skip,
+                         std::vector<Bound>& out) const {
+  out.clear();
+  std::vector<uint32_t> sums(kScanChunk);
+  std::vector<int32_t> offsets(kScanChunk);
+  std::vector<uint32_t> best_sum(kScanChunk);
+  std::vector<int> best_cells(kScanChunk);
+  const size_t rows = static_cast<size_t>(rows_);
+  for (uint32_t begin = 0; begin < end; begin += kScanChunk) {
+    const uint32_t count = std::min(kScanChunk, end - begin);
+    SadBatch b;
+    b.templates = bytes_.data() + static_cast<size_t>(begin) * block_bytes_;
+    b.stride = block_bytes_;
+    if (cmp_.full_overlap) {
+      // One pass per shift over the chunk (each shift has its own run and
+      // length); the lowest mean wins, compared as S1 * N2 < S2 * N1.
+      for (int oi = 0; oi < num_offsets_; ++oi) {
+        const int sh = oi * cmp_.step - cmp_.shift;
+        const int n = cols_ - std::abs(sh);
+        SadBatch bo = b;
+        bo.query = q.bytes.data() + std::max(0, -sh) * rows;
+        bo.templates += std::max(0, sh) * rows;
+        bo.length = n * rows_;
+        sadBest(kernel_, bo, count, sums.data(), offsets.data());
+        for (uint32_t i = 0; i < count; ++i) {
+          if (oi == 0 || static_cast<uint64_t>(sums[i]) * best_cells[i] <
+                             static_cast<uint64_t>(best_sum[i]) * bo.length) {
+            best_sum[i] = sums[i];
+            best_cells[i] = bo.length;
+          }
+        }
+      }
+    } else {
+      b.query = q.bytes.data() + (cmp_.panoramic ? 0 : cmp_.shift * rows);
+      b.num_offsets = num_offsets_;
+      b.offset_bytes = cmp_.step * rows_;
+      b.length = compared_cells_;
+      sadBest(kernel_, b, count, best_sum.data(), offsets.data());
+      std::fill(best_cells.begin(), best_cells.end(), compared_cells_);
+    }
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t id = begin + i;
+      if (skip && skip(id)) continue;
+      const double cells = cmp_.full_overlap ? 1.0 : best_cells[i];
+      const double mean_bytes = static_cast<double>(best_sum[i]) / best_cells[i];
+      const double margin = q.residual + residuals_[id] + kBoundSlack;
+      out.push_back({id, cells * (mean_bytes - margin) / quant_scale_,
+                     cells * (mean_bytes + margin) / quant_scale_});
+    }
+  }
+  scanned_.n.fetch_add(out.size(), std::memory_order_relaxed);
 }
 
-void TemplateStore::compareFast(const PreparedQuery& q, uint32_t begin, uint32_t end, Match* out) const {
-  const size_t count = end - begin;
-  std::vector<uint32_t> sums(count);
-  std::vector<int32_t> offsets(count);
-  SadBatch b;
-  b.query = q.bytes.data();
-  b.templates = bytes_.data() + static_cast<size_t>(begin) * block_bytes_;
-  b.stride = block_bytes_;
-  b.num_offsets = num_offsets_;
-  b.offset_bytes = cmp_.step * rows_;
-  b.length = compared_cells_;
-  if (avx2_) {
-    sadBestAvx2(b, count, sums.data(), offsets.data());
-  } else {
-    sadBestScalar(b, count, sums.data(), offsets.data());
+// The k best exact comparisons among templates [0, end) not skipped,
+// ranked. The exact path scores every template; the fast path scores only
+// those the scan cannot rule out, lowest bound first, and stops once a
+// bound exceeds the k-th best exact key.
+std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery& q, uint32_t end, size_t k,
+                                                             const std::function<bool(uint32_t)>& skip) const {
+  std::vector<Scored> top;  // ranked, at most k
+  if (k == 0) return top;
+  auto offer = [&](uint32_t id) {
+    const double cap = top.size() == k ? top.back().key : kInf;
+    const Scored s = scoreExact(q, id, cap);
+    if (top.size() == k && !rankedBefore(s, top.back())) return;
+    if (top.size() == k) top.pop_back();
+    top.insert(std::upper_bound(top.begin(), top.end(), s, rankedBefore<Scored>), s);
+  };
+  if (path_ == StorePath::kExact) {
+    for (uint32_t id = 0; id < end; ++id)
+      if (!skip || !skip(id)) offer(id);
+    return top;
   }
-  const double to_error = 1.0 / (quant_scale_ * (cmp_.total ? 1 : compared_cells_));
-  for (size_t i = 0; i < count; ++i) {
-    const int o = offsets[i] * cmp_.step;
-    out[i].id = static_cast<uint32_t>(begin + i);
-    out[i].error = sums[i] * to_error;
-    out[i].shift = cmp_.panoramic ? o : o - cmp_.shift;
+  std::vector<Bound> bounds;
+  scan(q, end, skip, bounds);
+  // No template whose lower bound exceeds the k-th lowest upper bound can rank.
+  double cutoff = kInf;
+  if (bounds.size() > k) {
+    std::vector<double> hi(bounds.size());
+    for (size_t i = 0; i < bounds.size(); ++i) hi[i] = bounds[i].hi;
+    std::nth_element(hi.begin(), hi.begin() + static_cast<std::ptrdiff_t>(k - 1), hi.end());
+    cutoff = hi[k - 1];
   }
+  std::erase_if(bounds, [&](const Bound& b) { return b.lo > cutoff; });
+  std::sort(bounds.begin(), bounds.end(),
+            [](const Bound& a, const Bound& b) { return a.lo < b.lo || (a.lo == b.lo && a.id < b.id); });
+  uint64_t scored = 0;
+  for (const Bound& b : bounds) {
+    if (top.size() == k && b.lo > top.back().key) break;
+    offer(b.id);
+    ++scored;
+  }
+  rescored_.n.fetch_add(scored, std::memory_order_relaxed);
+  return top;
+}
+
+std::vector<TemplateStore::ErrorBound> TemplateStore::errorBounds(const PreparedQuery& q, uint32_t end) const {
+  if (path_ != StorePath::kFast) throwConfig("template store: error bounds exist on the fast path only");
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
+  std::vector<Bound> bounds;
+  scan(q, end, nullptr, bounds);
+  // The key is the error, or the sum over compared_cells_ cells.
+  const double per = (cmp_.total || cmp_.full_overlap) ? 1.0 : compared_cells_;
+  std::vector<ErrorBound> out;
+  for (const Bound& b : bounds) out.push_back({b.lo / per, b.hi / per});
+  return out;
 }
 
 Match TemplateStore::compare(const PreparedQuery& q, uint32_t id) const {
   if (id >= size()) throwConfig("template store: no template " + std::to_string(id));
-  if (path_ == StorePath::kExact) return compareExact(q, id);
-  Match m;
-  compareFast(q, id, id + 1, &m);
-  return m;
+  return toMatch(scoreExact(q, id, kInf));
 }
 
 std::vector<Match> TemplateStore::compareAll(const PreparedQuery& q, uint32_t end) const {
   end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
   std::vector<Match> out(end);
-  if (path_ == StorePath::kFast) {
-    if (end > 0) compareFast(q, 0, end, out.data());
-  } else {
-    for (uint32_t id = 0; id < end; ++id)
-      out[id] = compareExact(q, id);
-  }
+  for (uint32_t id = 0; id < end; ++id) out[id] = toMatch(scoreExact(q, id, kInf));
   return out;
 }
 
 std::vector<Match> TemplateStore::best(const PreparedQuery& q, uint32_t end, size_t k) const {
-  return selectBest(compareAll(q, end), k);
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
+  std::vector<Match> out;
+  for (const Scored& s : bestScored(q, end, k, nullptr)) out.push_back(toMatch(s));
+  return out;
 }
 
 std::optional<Match> TemplateStore::bestGated(const PreparedQuery& q, double threshold) const {
   auto gated = [&](uint32_t id) {
     return cmp_.mean_gate && std::abs(q.mean - means_[id]) > threshold + kMeanGateEpsilon;
   };
-  std::optional<Match> best;
-  if (path_ == StorePath::kFast) {
-    // One SIMD batch over the whole store is cheaper than a call per
-    // template; the gated-out errors are simply not considered.
-    for (const Match& m : compareAll(q, static_cast<uint32_t>(size()))) {
-      if (!gated(m.id) && (!best || m.error < best->error)) best = m;
-    }
-    return best;
-  }
-  double min_sum = std::numeric_limits<double>::infinity();
-  int min_offset = 0;
-  for (uint32_t id = 0; id < size(); ++id) {
-    if (!gated(id) && compareExactSum(q, id, min_sum, min_offset)) best = exactMatch(id, min_sum, min_offset);
-  }
-  return best;
+  const std::vector<Scored> top = bestScored(q, static_cast<uint32_t>(size()), 1, gated);
+  if (top.empty()) return std::nullopt;
+  return toMatch(top[0]);
 }
 
 uint32_t TemplateStore::add(const descriptors::DescriptorValue& value) {
@@ -199,9 +317,20 @@ uint32_t TemplateStore::add(const descriptors::DescriptorValue& value) {
 
 std::vector<Match> TemplateStore::best(const descriptors::DescriptorValue& query, uint32_t end,
                                        size_t k, std::vector<Match>* all) const {
-  std::vector<Match> errors = compareAll(prepare(std::get<descriptors::DenseDescriptor>(query)), end);
-  if (all) *all = errors;
-  return selectBest(std::move(errors), k);
+  const PreparedQuery q = prepare(std::get<descriptors::DenseDescriptor>(query));
+  if (!all) return best(q, end, k);
+  // Every error is wanted: score them all exactly, then rank those.
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
+  std::vector<Scored> scored(end);
+  for (uint32_t id = 0; id < end; ++id) scored[id] = scoreExact(q, id, kInf);
+  all->clear();
+  for (const Scored& s : scored) all->push_back(toMatch(s));
+  const size_t n = std::min(k, scored.size());
+  std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(n), scored.end(),
+                    rankedBefore<Scored>);
+  std::vector<Match> out;
+  for (size_t i = 0; i < n; ++i) out.push_back(toMatch(scored[i]));
+  return out;
 }
 
 std::optional<Match> TemplateStore::bestForLearning(const descriptors::DescriptorValue& query,

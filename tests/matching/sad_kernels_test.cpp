@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "matching/sad_kernels.h"
@@ -37,19 +39,41 @@ void referenceBest(const std::vector<uint8_t>& query, const std::vector<uint8_t>
   }
 }
 
-using Kernel = void (*)(const SadBatch&, size_t, uint32_t*, int32_t*);
-
-std::vector<std::pair<const char*, Kernel>> kernels() {
-  std::vector<std::pair<const char*, Kernel>> k = {{"scalar", sadBestScalar}};
-  if (cpuHasAvx2()) k.emplace_back("avx2", sadBestAvx2);
+// Every kernel this CPU runs, by name, as a callable.
+struct NamedKernel {
+  std::string name;
+  SadKernel kernel;
+  void operator()(const SadBatch& b, size_t count, uint32_t* sums, int32_t* offsets) const {
+    sadBest(kernel, b, count, sums, offsets);
+  }
+};
+std::vector<std::pair<std::string, NamedKernel>> kernels() {
+  std::vector<std::pair<std::string, NamedKernel>> k;
+  for (SadKernel kernel : supportedSadKernels()) k.push_back({toString(kernel), {toString(kernel), kernel}});
   return k;
+}
+
+TEST(SadKernels, PortableIsAlwaysThereAndTheFastestIsSupported) {
+  const auto all = supportedSadKernels();
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all.front(), SadKernel::kPortable);
+  EXPECT_EQ(fastestSadKernel(), all.back());
+  EXPECT_TRUE(cpuSupports(fastestSadKernel()));
+  for (SadKernel k : {SadKernel::kAvx2, SadKernel::kAvx512}) {
+    if (cpuSupports(k)) continue;
+    const std::vector<uint8_t> bytes(64, 0);
+    SadBatch b{bytes.data(), bytes.data(), 0, 1, 0, 1};
+    uint32_t s = 0;
+    int32_t o = 0;
+    EXPECT_THROW(sadBest(k, b, 1, &s, &o), std::logic_error) << toString(k);
+  }
 }
 
 TEST(SadKernels, BothAgreeWithAPlainLoopOnAnyLength) {
   // Random bytes everywhere, padding included: bytes past a run's end must
-  // not count (the AVX2 tail mask).
+  // not count (the AVX2 and AVX-512 tail masks).
   std::mt19937 rng(9);
-  for (int length : {1, 7, 31, 32, 33, 64, 100, 500, 600}) {
+  for (int length : {1, 7, 31, 32, 33, 63, 64, 65, 100, 127, 128, 129, 500, 600}) {
     for (int offsets : {1, 3, 4, 5, 8, 11}) {
       const int offset_bytes = 10;
       const size_t stride = static_cast<size_t>(length + offsets * offset_bytes);

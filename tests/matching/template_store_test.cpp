@@ -153,10 +153,12 @@ TEST(TemplateStore, ExactPathAgreesWithThePlainFormula) {
   }
 }
 
-TEST(TemplateStore, FastPathIsThePlainFormulaOnGridValues) {
-  // Sizes chosen for the AVX2 kernel: compared runs of 500 (15 chunks + a
-  // tail of 20), 27 (tail only), 32 (no tail) and 120 bytes; 11, 3, 8 and 4
-  // offsets (the 4-at-a-time loop, its remainder, or both).
+TEST(TemplateStore, FastPathScanIsThePlainFormulaOnGridValues) {
+  // Cells on the 8-bit grid quantise without loss, so every kernel's bounds
+  // are centred on the exact error, 2 x 0.01 steps wide (the slack). Sizes
+  // chosen for the SIMD kernels: compared runs of 500 (15 AVX2 chunks + a
+  // tail of 20, 7 AVX-512 chunks + 52), 27 (tail only), 32 and 120 bytes;
+  // 11, 3, 8 and 4 offsets (the 4-at-a-time loop, its remainder, or both).
   struct Case {
     int rows, cols;
     ShiftedSad c;
@@ -164,44 +166,53 @@ TEST(TemplateStore, FastPathIsThePlainFormulaOnGridValues) {
   std::mt19937 rng(6);
   for (const Case& k : {Case{10, 60, sad(5, 1, false)}, Case{3, 13, sad(2, 2, false)},
                         Case{4, 8, sad(0, 1, true)}, Case{10, 12, sad(0, 3, true)}}) {
-    TemplateStore fast(k.rows, k.cols, k.c, StorePath::kFast);
     std::vector<DenseDescriptor> stored;
-    for (int i = 0; i < 30; ++i) {
-      stored.push_back(onGrid(randomDescriptor(k.rows, k.cols, rng)));
-      fast.add(stored.back());
-    }
+    for (int i = 0; i < 30; ++i) stored.push_back(onGrid(randomDescriptor(k.rows, k.cols, rng)));
     const DenseDescriptor q = onGrid(randomDescriptor(k.rows, k.cols, rng));
-    const auto f = fast.compareAll(fast.prepare(q), 30);
-    ASSERT_EQ(f.size(), 30u);
-    for (int i = 0; i < 30; ++i) {
-      const Match r = reference(q, stored[i], k.c);
-      EXPECT_EQ(f[i].id, static_cast<uint32_t>(i));
-      EXPECT_NEAR(f[i].error, r.error, 1e-9) << k.rows << "x" << k.cols << " template " << i;
-      EXPECT_EQ(f[i].shift, r.shift) << k.rows << "x" << k.cols << " template " << i;
+    for (SadKernel kernel : supportedSadKernels()) {
+      TemplateStore fast(k.rows, k.cols, k.c, StorePath::kFast, kernel);
+      for (const auto& d : stored) fast.add(d);
+      const auto bounds = fast.errorBounds(fast.prepare(q), 100);  // stops at the store's end
+      ASSERT_EQ(bounds.size(), 30u);
+      for (int i = 0; i < 30; ++i) {
+        const std::string where = toString(kernel) + " " + std::to_string(k.rows) + "x" +
+                                  std::to_string(k.cols) + " template " + std::to_string(i);
+        const Match r = reference(q, stored[i], k.c);
+        EXPECT_NEAR((bounds[i].lo + bounds[i].hi) / 2, r.error, 1e-12) << where;
+        EXPECT_NEAR(bounds[i].hi - bounds[i].lo, 0.02 / 255, 1e-12) << where;
+      }
+      // compare() refuses ids past the end.
+      EXPECT_THROW(fast.compare(fast.prepare(q), 30), std::exception);
+      EXPECT_NO_THROW(fast.compare(fast.prepare(q), 29));
     }
-    // compareAll stops at the store's end; compare() refuses ids past it.
-    EXPECT_EQ(fast.compareAll(fast.prepare(q), 100).size(), 30u);
-    EXPECT_THROW(fast.compare(fast.prepare(q), 30), std::exception);
-    EXPECT_NO_THROW(fast.compare(fast.prepare(q), 29));
   }
 }
 
-TEST(TemplateStore, FastPathRoundsToTheNearestStepAndSaturates) {
-  // Step 1/256: 1.6 steps round to 2 (truncation would give 1), 1.4 to 1.
-  // Both the stored template (add) and the query (prepare) are rounded.
+TEST(TemplateStore, FastPathBoundsFollowTheRoundingToTheNearestStep) {
+  // Step 1/256: 1.6 steps round to 2, 1.4 to 1, so template 1 against zeros
+  // scans as (2 + 1) / 2 = 1.5 steps per cell with a rounding error of
+  // (0.4 + 0.4) / 2 = 0.4 per cell (+ 0.01 slack): bounds 1.5 -+ 0.41 steps.
+  // Truncation would scan 1 step with 0.5 per cell: 0.49 .. 1.51 steps.
   TemplateStore store(1, 2, sad(0, 1, false, kByteMax), StorePath::kFast);
   store.add({1, 2, {b256(0), b256(0)}});
   store.add({1, 2, {1.6 / 256, 1.4 / 256}});
   const auto zero = store.prepare({1, 2, {0, 0}});
-  // Template 1 against zeros: (2 + 1) / 2 cells = 1.5 steps.
-  EXPECT_DOUBLE_EQ(store.compare(zero, 1).error, 1.5 / 256);
+  const auto b = store.errorBounds(zero, 2);
+  EXPECT_NEAR(b[1].lo, 1.09 / 256, 1e-12);
+  EXPECT_NEAR(b[1].hi, 1.91 / 256, 1e-12);
+  EXPECT_DOUBLE_EQ(store.compare(zero, 1).error, 1.5 / 256);  // the exact error
+  // The query is rounded too: (1.6, 1.4) scans as (2, 1) against (0, 0).
   const auto q = store.prepare({1, 2, {1.6 / 256, 1.4 / 256}});
-  EXPECT_DOUBLE_EQ(store.compare(q, 0).error, 1.5 / 256);
-  EXPECT_EQ(store.compare(q, 1).error, 0.0);
-  // Cells outside [0, value_max] saturate at 0 and 255.
+  EXPECT_NEAR(store.errorBounds(q, 1)[0].lo, 1.09 / 256, 1e-12);
+  // Cells outside [0, value_max] saturate at 0 and 255; the bound widens by
+  // what the saturation cut off (0.5 * 255 = 127.5 steps each) and still
+  // holds the exact error, 0.5.
   TemplateStore sat(1, 2, sad(0, 1, false, 1.0), StorePath::kFast);
   sat.add({1, 2, {1.5, -0.5}});
-  EXPECT_EQ(sat.compare(sat.prepare({1, 2, {1.0, 0.0}}), 0).error, 0.0);
+  const auto s = sat.errorBounds(sat.prepare({1, 2, {1.0, 0.0}}), 1)[0];
+  EXPECT_NEAR(s.lo, (0.0 - 127.51) / 255, 1e-12);
+  EXPECT_NEAR(s.hi, (0.0 + 127.51) / 255, 1e-12);
+  EXPECT_EQ(sat.compare(sat.prepare({1, 2, {1.0, 0.0}}), 0).error, 0.5);
 }
 
 TEST(TemplateStore, FastPathErrorIsInTheUnitsOfTheCells) {
@@ -272,8 +283,7 @@ TEST(TemplateStore, MeanGateSlackOnBothSidesOnBothPaths) {
         const std::string where = toString(path) + (sign > 0 ? " above" : " below") + (gate ? " gated" : "");
         ASSERT_TRUE(m) << where;
         EXPECT_EQ(m->id, gate ? 0u : 1u) << where;
-        // The fast path's error is within one step (1/255) of the exact one.
-        EXPECT_NEAR(m->error, gate ? 0.3 : 0.131, path == StorePath::kFast ? 1.0 / 255 : 1e-12) << where;
+        EXPECT_NEAR(m->error, gate ? 0.3 : 0.131, 1e-12) << where;
         // Retrieval ranks every entry, gate or not.
         EXPECT_EQ(store.best(q, 3, 1)[0].id, 1u) << where;
       }
@@ -371,7 +381,7 @@ TEST(TemplateStore, PanoramicShiftIsARotation) {
       store.add(randomDescriptor(2, 12, rng));
       Match m = store.compare(store.prepare(rotated), 1);
       EXPECT_EQ(m.shift, rot) << toString(path);  // stored column = query column + rot (mod 12)
-      EXPECT_NEAR(m.error, 0.0, path == StorePath::kFast ? 1.0 / 255 : 1e-12) << toString(path);
+      EXPECT_NEAR(m.error, 0.0, 1e-12) << toString(path);
     }
   }
 }
