@@ -6,7 +6,7 @@ function(ratvision_add_bench name)
   ratvision_set_warnings(${name})
 endfunction()
 
-ratvision_add_bench(bench_store ratvision::matching)
+ratvision_add_bench(bench_store ratvision::matching ratvision::datasets)
 ratvision_add_bench(bench_synth ratvision::datasets)
 ratvision_add_bench(bench_descriptors ratvision::descriptors ratvision::datasets)
 ratvision_add_bench(bench_ft ratvision::descriptors)

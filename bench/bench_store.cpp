@@ -1,46 +1,160 @@
 // Template-store query speed at the OpenRatSLAM St Lucia template size
-// (60 x 10 cells, shift 5, step 1): one query against every template of a
-// store of 1k, 10k and 100k, for the 8-bit SIMD fast path and the scalar
-// double exact path. Counters: templates_per_s and cells_per_s (cell
-// comparisons: 11 offsets x 50 columns x 10 rows per template).
+// (60 x 10 cells, shift 5, step 1), on templates cut from real-looking
+// frames: intensity profiles (St Lucia preset) of the synthetic world at
+// 640x480, each frame cut at 45 crop positions around the preset's box, so
+// that a store holds what a real one does (neighbours alike, the rest far).
+// Queries are frames of the second lap (a revisit, 0.8 gain), cycled.
+//
+// Each query asks for the 10 best templates (retrieval) or the learning
+// decision (mean-gated best); `exact` is the double path, the others the
+// fast path with one SIMD kernel each (portable C++, AVX2, AVX-512).
+// Counters: cells_per_s (nominal cell comparisons: offsets x compared cells
+// per template, as the store reports them) and rescored (share of scanned
+// templates the fast path re-scored exactly).
+//
+// Also Nordland (../shared/data, when present): 1200 summer frames as the
+// store, winter frames as queries, the default intensity profile (60 x 10).
 #include <benchmark/benchmark.h>
 
-#include <random>
+#include <filesystem>
+#include <memory>
 
+#include <opencv2/core/utility.hpp>
+
+#include "datasets/sequence.h"
+#include "datasets/synthetic_world.h"
+#include "descriptors/descriptor.h"
+#include "descriptors/presets.h"
 #include "matching/template_store.h"
 
 namespace {
 using namespace ratvision;
+using descriptors::DenseDescriptor;
 
-descriptors::DenseDescriptor randomTemplate(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  descriptors::DenseDescriptor d{10, 60, std::vector<double>(600)};
-  for (double& v : d.values) v = u(rng);
-  return d;
+constexpr size_t kMaxTemplates = 100000;
+constexpr size_t kQueries = 32;
+
+struct Corpus {
+  std::vector<DenseDescriptor> templates, queries;
+  descriptors::ShiftedSad comparison;
+  double threshold = 0.0;
+};
+
+DenseDescriptor dense(const descriptors::Descriptor& d, const cv::Mat& image) {
+  return std::get<DenseDescriptor>(d.compute(image));
 }
 
-void queryStore(benchmark::State& state, matching::StorePath path) {
-  const auto n = static_cast<uint32_t>(state.range(0));
-  const descriptors::ShiftedSad st_lucia{5, 1, false, 1.0};
-  matching::TemplateStore store(10, 60, st_lucia, path);
-  std::mt19937 rng(1);
-  for (uint32_t i = 0; i < n; ++i) store.add(randomTemplate(rng));
-  const matching::PreparedQuery q = store.prepare(randomTemplate(rng));
-  for (auto _ : state) {
-    auto all = store.compareAll(q, n);
-    benchmark::DoNotOptimize(all.data());
+const Corpus& synthetic() {
+  static const Corpus corpus = [] {
+    cv::setNumThreads(1);
+    datasets::SynthOptions o;
+    o.width = 640;
+    o.height = 480;
+    o.loop_width = 40.0;  // a longer route: about 2,200 frames per lap
+    o.loop_height = 30.0;
+    const datasets::SyntheticWorld world(o);
+    const descriptors::Preset& preset = descriptors::findPreset("openratslam_stlucia");
+    std::vector<std::unique_ptr<descriptors::Descriptor>> cuts;
+    for (int dy : {-20, -10, 0, 10, 20})
+      for (int dx = -16; dx <= 16; dx += 4) {
+        Json opt = preset.options;
+        opt["image_crop_x_min"] = opt["image_crop_x_min"].get<int>() + dx;
+        opt["image_crop_x_max"] = opt["image_crop_x_max"].get<int>() + dx;
+        opt["image_crop_y_min"] = opt["image_crop_y_min"].get<int>() + dy;
+        opt["image_crop_y_max"] = opt["image_crop_y_max"].get<int>() + dy;
+        cuts.push_back(descriptors::Descriptor::create(preset.descriptor, opt));
+      }
+    Corpus c;
+    const auto main = descriptors::Descriptor::create(preset.descriptor, preset.options);
+    c.comparison = std::get<descriptors::ShiftedSad>(main->comparison());
+    c.threshold = main->matchThreshold();
+    size_t lap1 = 0;
+    while (lap1 < world.size() && world.lapOf(lap1) == 0) ++lap1;
+    for (size_t f = 0; f < lap1 && c.templates.size() < kMaxTemplates; ++f) {
+      const cv::Mat image = world.render(f);
+      for (const auto& d : cuts) {
+        if (c.templates.size() < kMaxTemplates) c.templates.push_back(dense(*d, image));
+      }
+    }
+    for (size_t i = 0; i < kQueries; ++i) c.queries.push_back(dense(*main, world.render(lap1 + 17 + i * 61)));
+    return c;
+  }();
+  return corpus;
+}
+
+const Corpus* nordland() {
+  static const std::unique_ptr<Corpus> corpus = []() -> std::unique_ptr<Corpus> {
+    const std::filesystem::path root = "../shared/data/nordland-64x32";
+    if (!std::filesystem::is_directory(root)) return nullptr;
+    auto c = std::make_unique<Corpus>();
+    const auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
+    c->comparison = std::get<descriptors::ShiftedSad>(d->comparison());
+    c->threshold = d->matchThreshold();
+    auto summer = datasets::openImageFolder(root / "summer");
+    auto winter = datasets::openImageFolder(root / "winter");
+    for (size_t i = 0; i < summer->size(); ++i) c->templates.push_back(dense(*d, summer->frame(i)));
+    for (size_t i = 0; i < kQueries; ++i) c->queries.push_back(dense(*d, winter->frame(37 * i + 5)));
+    return c;
+  }();
+  return corpus.get();
+}
+
+enum class Task { kRetrieval, kLearning };
+
+void run(benchmark::State& state, const Corpus* corpus, std::optional<matching::SadKernel> kernel, Task task) {
+  if (!corpus) {
+    state.SkipWithError("../shared/data/nordland-64x32 is absent (run from the repository root)");
+    return;
   }
-  const double cells_per_template = 11.0 * store.comparedCells();
-  state.counters["templates_per_s"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  if (kernel && !matching::cpuSupports(*kernel)) {
+    state.SkipWithError("this CPU has no such kernel");
+    return;
+  }
+  const size_t n = std::min<size_t>(static_cast<size_t>(state.range(0)), corpus->templates.size());
+  const DenseDescriptor& first = corpus->templates[0];
+  matching::TemplateStore store(first.rows, first.cols, corpus->comparison,
+                                kernel ? matching::StorePath::kFast : matching::StorePath::kExact, kernel);
+  for (size_t i = 0; i < n; ++i) store.add(corpus->templates[i]);
+  std::vector<matching::PreparedQuery> queries;
+  for (const auto& q : corpus->queries) queries.push_back(store.prepare(q));
+  size_t i = 0;
+  for (auto _ : state) {
+    const matching::PreparedQuery& q = queries[i++ % queries.size()];
+    if (task == Task::kRetrieval) {
+      benchmark::DoNotOptimize(store.best(q, static_cast<uint32_t>(n), 10));
+    } else {
+      benchmark::DoNotOptimize(store.bestGated(q, corpus->threshold));
+    }
+  }
+  const double cells_per_template = static_cast<double>(store.numOffsets()) * store.comparedCells();
+  state.counters["templates"] = static_cast<double>(n);
   state.counters["cells_per_s"] = benchmark::Counter(static_cast<double>(n) * cells_per_template,
                                                      benchmark::Counter::kIsIterationInvariantRate);
+  if (kernel) {
+    const matching::FastPathStats s = store.stats();
+    state.counters["rescored"] = s.scanned ? static_cast<double>(s.rescored) / static_cast<double>(s.scanned) : 0.0;
+  }
 }
 
-void fast(benchmark::State& state) { queryStore(state, matching::StorePath::kFast); }
-void scalar(benchmark::State& state) { queryStore(state, matching::StorePath::kExact); }
+void registerAll() {
+  using matching::SadKernel;
+  const std::vector<std::pair<std::string, std::optional<SadKernel>>> paths = {
+      {"exact", std::nullopt}, {"portable", SadKernel::kPortable}, {"avx2", SadKernel::kAvx2},
+      {"avx512", SadKernel::kAvx512}};
+  for (const auto& [task_name, task] : {std::pair{"retrieval", Task::kRetrieval}, std::pair{"learning", Task::kLearning}}) {
+    for (const auto& [name, kernel] : paths) {
+      benchmark::RegisterBenchmark(("synthetic_" + std::string(task_name) + "/" + name).c_str(),
+                                   [kernel, task](benchmark::State& s) { run(s, &synthetic(), kernel, task); })
+          ->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+    }
+    for (const auto& [name, kernel] : paths) {
+      benchmark::RegisterBenchmark(("nordland_" + std::string(task_name) + "/" + name).c_str(),
+                                   [kernel, task](benchmark::State& s) { run(s, nordland(), kernel, task); })
+          ->Arg(1200)->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
+const bool kRegistered = (registerAll(), true);
 
 }  // namespace
-
-BENCHMARK(fast)->Name("store_fast")->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
-BENCHMARK(scalar)->Name("store_scalar")->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);

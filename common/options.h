@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <set>
 #include <string>
@@ -130,6 +131,17 @@ void checkRange(const std::string& where, const char* key, T value, T lo, T hi) 
     throwConfig(where + ": key '" + key + "' = " + detail::shortDump(Json(value)) + " is out of range [" +
                 detail::shortDump(Json(lo)) + ", " + detail::shortDump(Json(hi)) + "]");
   }
+}
+
+/// Throws a config error listing the valid values unless value is one of them.
+inline void checkChoice(const std::string& where, const char* key, const std::string& value,
+                        std::initializer_list<const char*> valid) {
+  std::string list;
+  for (const char* v : valid) {
+    if (value == v) return;
+    list += std::string(list.empty() ? "" : ", ") + "\"" + v + "\"";
+  }
+  throwConfig(where + ": key '" + key + "' = \"" + abbreviate(value) + "\" is not one of " + list);
 }
 
 }  // namespace ratvision

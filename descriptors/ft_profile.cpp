@@ -11,16 +11,6 @@
 namespace ratvision::descriptors {
 namespace {
 
-void checkChoice(const std::string& where, const char* key, const std::string& value,
-                 std::initializer_list<const char*> valid) {
-  std::string list;
-  for (const char* v : valid) {
-    if (value == v) return;
-    list += std::string(list.empty() ? "" : ", ") + "\"" + v + "\"";
-  }
-  throwConfig(where + ": key '" + key + "' = \"" + abbreviate(value) + "\" is not one of " + list);
-}
-
 // Achanta's high cut: the 5-tap binomial [1 4 6 4 1] / 16 (variance 1).
 void binomialSmooth(const cv::Mat& src, cv::Mat& dst) {
   static const cv::Mat kernel = (cv::Mat_<float>(5, 1) << 1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16);

@@ -43,6 +43,10 @@ void ProfileOptions::check(const std::string& where) const {
   }
   checkRange(where, "vt_match_threshold", vt_match_threshold, 0.0,
              std::numeric_limits<double>::max());
+  checkChoice(where, "vt_overlap", vt_overlap, {"central", "full"});
+  if (vt_panoramic && vt_overlap == "full")
+    throwConfig(where + ": key 'vt_overlap' = \"full\" has no meaning with vt_panoramic (every shift "
+                "compares all columns)");
 }
 
 cv::Rect ProfileOptions::cropBox(cv::Size size, const std::string& where) const {
@@ -71,6 +75,7 @@ ShiftedSad ProfileOptions::comparison() const {
   c.shift = vt_shift_match;
   c.step = vt_step_match;
   c.panoramic = vt_panoramic;
+  c.full_overlap = vt_overlap == "full";
   // A sum-normalised profile has cells near 1/X; 8/X leaves headroom for
   // bright columns before the 8-bit quantisation saturates.
   c.value_max = profile_sum_normalisation ? std::min(1.0, 8.0 / template_x_size) : 1.0;

@@ -27,6 +27,8 @@ struct ProfileOptions {
   int vt_step_match = 1;      // shift step, columns
   bool vt_panoramic = false;  // compare at every circular shift (360 degree images)
   double vt_match_threshold = 0.085;  // match when the mean abs difference is <= this
+  std::string vt_overlap = "central";  // columns compared at each shift (non-panoramic): "central"
+                                       // X - 2s (OpenRatSLAM), "full" X - |shift| (Yu et al. eq. 3)
 
   template <class V>
   void visit(V& v) {
@@ -44,6 +46,7 @@ struct ProfileOptions {
     v("vt_step_match", vt_step_match, "shift step, columns");
     v("vt_panoramic", vt_panoramic, "compare at every circular shift");
     v("vt_match_threshold", vt_match_threshold, "match threshold, mean abs difference");
+    v("vt_overlap", vt_overlap, "\"central\" (X - 2s columns) or \"full\" (the whole overlap)");
   }
   void check(const std::string& where) const;
   Crop crop() const { return {image_crop_x_min, image_crop_x_max, image_crop_y_min, image_crop_y_max}; }

@@ -175,9 +175,17 @@ Match TemplateStore::toMatch(const Scored& s) const {
 // skipped. With a best 8-bit sum S over N cells per offset, the exact sum
 // lies within N * (query residual + template residual) / scale of S / scale,
 // because each cell's byte is within its residual of value * scale.
+//
+// With keep = k > 0 it keeps only the bounds that can still rank among the
+// k best: a template whose lower bound exceeds the k-th lowest upper bound
+// seen so far has k templates certainly better than it (the cutoff only
+// falls as the scan goes on).
 void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::function<bool(uint32_t)>& skip,
-                         std::vector<Bound>& out) const {
+                         size_t keep, std::vector<Bound>& out) const {
   out.clear();
+  std::vector<double> lowest_hi;  // max-heap of the k lowest upper bounds
+  double cutoff = kInf;
+  uint64_t scanned = 0;
   std::vector<uint32_t> sums(kScanChunk);
   std::vector<int32_t> offsets(kScanChunk);
   std::vector<uint32_t> best_sum(kScanChunk);
@@ -221,11 +229,25 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
       const double cells = cmp_.full_overlap ? 1.0 : best_cells[i];
       const double mean_bytes = static_cast<double>(best_sum[i]) / best_cells[i];
       const double margin = q.residual + residuals_[id] + kBoundSlack;
-      out.push_back({id, cells * (mean_bytes - margin) / quant_scale_,
-                     cells * (mean_bytes + margin) / quant_scale_});
+      const Bound bound{id, cells * (mean_bytes - margin) / quant_scale_, cells * (mean_bytes + margin) / quant_scale_};
+      ++scanned;
+      if (keep > 0) {
+        if (bound.lo > cutoff) continue;
+        if (lowest_hi.size() < keep || bound.hi < lowest_hi.front()) {
+          if (lowest_hi.size() == keep) {
+            std::pop_heap(lowest_hi.begin(), lowest_hi.end());
+            lowest_hi.pop_back();
+          }
+          lowest_hi.push_back(bound.hi);
+          std::push_heap(lowest_hi.begin(), lowest_hi.end());
+          if (lowest_hi.size() == keep) cutoff = lowest_hi.front();
+        }
+      }
+      out.push_back(bound);
     }
   }
-  scanned_.n.fetch_add(out.size(), std::memory_order_relaxed);
+  if (keep > 0) std::erase_if(out, [&](const Bound& b) { return b.lo > cutoff; });
+  scanned_.n.fetch_add(scanned, std::memory_order_relaxed);
 }
 
 // The k best exact comparisons among templates [0, end) not skipped,
@@ -249,16 +271,7 @@ std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery
     return top;
   }
   std::vector<Bound> bounds;
-  scan(q, end, skip, bounds);
-  // No template whose lower bound exceeds the k-th lowest upper bound can rank.
-  double cutoff = kInf;
-  if (bounds.size() > k) {
-    std::vector<double> hi(bounds.size());
-    for (size_t i = 0; i < bounds.size(); ++i) hi[i] = bounds[i].hi;
-    std::nth_element(hi.begin(), hi.begin() + static_cast<std::ptrdiff_t>(k - 1), hi.end());
-    cutoff = hi[k - 1];
-  }
-  std::erase_if(bounds, [&](const Bound& b) { return b.lo > cutoff; });
+  scan(q, end, skip, k, bounds);
   std::sort(bounds.begin(), bounds.end(),
             [](const Bound& a, const Bound& b) { return a.lo < b.lo || (a.lo == b.lo && a.id < b.id); });
   uint64_t scored = 0;
@@ -275,7 +288,7 @@ std::vector<TemplateStore::ErrorBound> TemplateStore::errorBounds(const Prepared
   if (path_ != StorePath::kFast) throwConfig("template store: error bounds exist on the fast path only");
   end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
   std::vector<Bound> bounds;
-  scan(q, end, nullptr, bounds);
+  scan(q, end, nullptr, 0, bounds);
   // The key is the error, or the sum over compared_cells_ cells.
   const double per = (cmp_.total || cmp_.full_overlap) ? 1.0 : compared_cells_;
   std::vector<ErrorBound> out;

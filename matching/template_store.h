@@ -104,7 +104,7 @@ class TemplateStore : public Store {
   std::vector<uint8_t> quantise(const std::vector<double>& values, bool as_query, double* residual) const;
   Scored scoreExact(const PreparedQuery& q, uint32_t id, double cap) const;
   Match toMatch(const Scored& s) const;
-  void scan(const PreparedQuery& q, uint32_t end, const std::function<bool(uint32_t)>& skip,
+  void scan(const PreparedQuery& q, uint32_t end, const std::function<bool(uint32_t)>& skip, size_t keep,
             std::vector<Bound>& out) const;
   std::vector<Scored> bestScored(const PreparedQuery& q, uint32_t end, size_t k,
                                  const std::function<bool(uint32_t)>& skip) const;

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "common/error.h"
 #include "matching/template_store.h"
 
 namespace ratvision::matching {
@@ -89,6 +90,88 @@ TEST(TemplateStore, HandComputedShiftedSad) {
   m = store.compare(q3, 0);
   EXPECT_EQ(m.shift, 0);
   EXPECT_NEAR(m.error, 0.6 / 3, 1e-12);
+}
+
+TEST(TemplateStore, FullOverlapIsTheLowestMeanOverEachShiftsWholeOverlap) {
+  // X = 4, s = 1, in units of 1/256: query (30 20 30 0), stored (20 30 20 30).
+  // Full overlap (template column = query column + shift):
+  //   shift -1: query cols 1..3 (20 30 0) vs stored 0..2 (20 30 20) -> 20 / 3
+  //   shift  0: 10 + 10 + 10 + 30 = 60 over 4 -> 15
+  //   shift +1: query cols 0..2 (30 20 30) vs stored 1..3 (30 20 30) -> 0
+  // -> shift +1, error 0. The central window (query cols 1..2 = (20 30))
+  // matches at offsets 0 and 2 alike: the first, shift -1, error 0.
+  // Stored (32 26 24 14): shift -1: 12 + 4 + 24 = 40 (mean 13.3); shift 0:
+  // 2 + 6 + 6 + 14 = 28 (mean 7); shift +1: 4 + 4 + 16 = 24 (mean 8). The
+  // lowest mean is shift 0, error 7, although shift +1 has the lowest sum.
+  ShiftedSad full = sad(1, 1, false, kByteMax);
+  full.full_overlap = true;
+  for (StorePath path : kPaths) {
+    TemplateStore f(1, 4, full, path), c(1, 4, sad(1, 1, false, kByteMax), path);
+    for (TemplateStore* st : {&f, &c}) {
+      st->add({1, 4, {b256(20), b256(30), b256(20), b256(30)}});
+      st->add({1, 4, {b256(32), b256(26), b256(24), b256(14)}});
+    }
+    const DenseDescriptor q{1, 4, {b256(30), b256(20), b256(30), 0}};
+    Match m = f.compare(f.prepare(q), 0);
+    EXPECT_EQ(m.shift, 1) << toString(path);
+    EXPECT_EQ(m.error, 0.0) << toString(path);
+    m = c.compare(c.prepare(q), 0);
+    EXPECT_EQ(m.shift, -1) << toString(path);
+    EXPECT_EQ(m.error, 0.0) << toString(path);
+    m = f.compare(f.prepare(q), 1);
+    EXPECT_EQ(m.shift, 0) << toString(path);
+    EXPECT_DOUBLE_EQ(m.error, 7.0 / 256) << toString(path);
+    // best() ranks by the mean as well.
+    const auto top = f.best(f.prepare(q), 2, 2);
+    ASSERT_EQ(top.size(), 2u);
+    EXPECT_EQ(top[0].id, 0u);
+    EXPECT_EQ(top[1].id, 1u);
+    EXPECT_DOUBLE_EQ(top[1].error, 7.0 / 256);
+  }
+  // Full overlap has no meaning for panoramic templates or total errors.
+  ShiftedSad bad = full;
+  bad.panoramic = true;
+  EXPECT_THROW(TemplateStore(1, 4, bad, StorePath::kExact), Error);
+  bad = full;
+  bad.total = true;
+  EXPECT_THROW(TemplateStore(1, 4, bad, StorePath::kFast), Error);
+}
+
+TEST(TemplateStore, FullOverlapAgreesWithAPlainLoopOnBothPaths) {
+  // Mean over X - |shift| columns per shift, strictly lower replaces.
+  std::mt19937 rng(17);
+  for (auto [shift, step] : {std::pair{3, 1}, std::pair{4, 3}, std::pair{0, 1}}) {
+    ShiftedSad c = sad(shift, step, false);
+    c.full_overlap = true;
+    const int X = 12, Y = 3;
+    for (StorePath path : kPaths) {
+      TemplateStore store(Y, X, c, path);
+      std::vector<DenseDescriptor> stored;
+      for (int i = 0; i < 20; ++i) {
+        stored.push_back(randomDescriptor(Y, X, rng));
+        store.add(stored.back());
+      }
+      const DenseDescriptor q = randomDescriptor(Y, X, rng);
+      for (int i = 0; i < 20; ++i) {
+        Match want{0, std::numeric_limits<double>::infinity(), 0};
+        for (int o = 0; o <= 2 * shift; o += step) {
+          const int sh = o - shift;
+          double sum = 0;
+          int n = 0;
+          for (int y = 0; y < Y; ++y)
+            for (int x = 0; x < X; ++x) {
+              if (x + sh < 0 || x + sh >= X) continue;
+              sum += std::abs(q.values[y * X + x] - stored[i].values[y * X + x + sh]);
+              ++n;
+            }
+          if (sum / n < want.error) want = {0, sum / n, sh};
+        }
+        const Match got = store.compare(store.prepare(q), static_cast<uint32_t>(i));
+        EXPECT_NEAR(got.error, want.error, 1e-12) << toString(path) << " template " << i;
+        EXPECT_EQ(got.shift, want.shift) << toString(path) << " template " << i;
+      }
+    }
+  }
 }
 
 TEST(TemplateStore, HandComputedTwoRowsBestAtTheLastOffsetOnBothPaths) {
