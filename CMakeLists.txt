@@ -17,12 +17,10 @@ option(RATVISION_BUILD_BENCH "Build the Google Benchmark executables" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RatVisionHelpers)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio features2d calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio features2d calib3d flann)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(FLANN REQUIRED IMPORTED_TARGET flann)
 find_package(Threads REQUIRED)
 
 # Where the real datasets live when present (tests skip without them).

@@ -206,9 +206,8 @@ void lshArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"templates", "tables", "key_bits", "probe", "nn"})->Unit(benchmark::kMillisecond)->Iterations(1);
 }
 
-// Building the index over 10k corridor templates: incremental addPoints
-// without rebuilding (threshold 0) against FLANN's default rebuild on
-// doubling (threshold 2), per template added.
+// Filling the LSH index (default tables) with 10k corridor templates: the
+// tables are made once, seeded, and every row is hashed into each of them.
 void lshAdd(benchmark::State& state) {
   const Dataset* d = dataset("corridor", 10000);
   if (!d) {
@@ -216,7 +215,7 @@ void lshAdd(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    matching::FlannLsh lsh({6, 14, 1, static_cast<double>(state.range(0))}, 32);
+    matching::FlannLsh lsh(matching::LshParams{});
     for (const auto& t : d->templates) lsh.add(t.descriptors.ptr<uint8_t>(), static_cast<size_t>(t.descriptors.rows));
     benchmark::DoNotOptimize(lsh.size());
   }
@@ -247,6 +246,6 @@ void extract(benchmark::State& state) {
 
 BENCHMARK(extract)->Name("orb_extract")->ArgNames({"w", "h", "nfeatures"})
     ->Args({640, 480, 500})->Args({640, 480, 1000})->Args({160, 120, 500})->Unit(benchmark::kMillisecond);
-BENCHMARK(lshAdd)->Name("lsh_add_corridor10k")->ArgName("rebuild")->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(lshAdd)->Name("lsh_add_corridor10k")->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(corridor)->Name("lsh_corridor")->Apply(lshArgs);
 BENCHMARK(synth640)->Name("lsh_synth640")->Apply(lshArgs);

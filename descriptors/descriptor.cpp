@@ -55,6 +55,7 @@ void FeatureMatching::check(const std::string& where) const {
   checkRange(where, "lsh_key_bits", o.lsh_key_bits, 1, 32);
   checkRange(where, "lsh_multi_probe", o.lsh_multi_probe, 0, 3);
   checkRange(where, "lsh_neighbours", o.lsh_neighbours, 1, 256);
+  checkRange(where, "lsh_seed", o.lsh_seed, 0, 2147483647);
   checkRange(where, "candidates", o.candidates, 1, 100000);
   checkRange(where, "ransac_threshold", o.ransac_threshold, 1e-3, 1e3);
 }

@@ -47,11 +47,12 @@ struct FeatureMatching {
   double ratio = 0.8;           // Lowe ratio: best / second-best Hamming distance below this
   bool mutual = true;           // also require the match to be mutual (cross-check)
   int max_hamming = 64;         // a nearest neighbour further than this is no match, bits
-  std::string index = "lsh";    // store search: "lsh" (FLANN LSH) or "brute_force"
+  std::string index = "lsh";    // store search: "lsh" (OpenCV FLANN LSH tables) or "brute_force"
   int lsh_tables = 4;           // LSH hash tables (defaults measured in docs/descriptors-orb.md)
   int lsh_key_bits = 12;        // LSH key size, bits
   int lsh_multi_probe = 0;      // LSH multi-probe level
   int lsh_neighbours = 4;       // LSH: nearest stored features per query feature that vote
+  int lsh_seed = 0;             // LSH: seeds the hash tables' key bits (same seed, same results)
   int candidates = 10;          // templates re-scored exactly after LSH voting
   bool geometric_check = false; // RANSAC fundamental-matrix inliers on the candidates
   double ransac_threshold = 3.0;  // pixels

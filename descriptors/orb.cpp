@@ -50,6 +50,7 @@ FeatureMatching OrbOptions::comparison() const {
   m.lsh_key_bits = lsh_key_bits;
   m.lsh_multi_probe = lsh_multi_probe;
   m.lsh_neighbours = lsh_neighbours;
+  m.lsh_seed = lsh_seed;
   m.candidates = candidates;
   m.geometric_check = geometric_check;
   m.ransac_threshold = ransac_threshold;

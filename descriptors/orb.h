@@ -29,6 +29,7 @@ struct OrbOptions {
   int lsh_key_bits = 12;        // LSH key size, bits
   int lsh_multi_probe = 0;      // LSH multi-probe level
   int lsh_neighbours = 4;       // LSH: nearest stored features per query feature that vote
+  int lsh_seed = 0;             // LSH: seeds the hash tables' key bits
   int candidates = 10;          // templates re-scored exactly after LSH voting (and checked geometrically)
   bool geometric_check = false;   // RANSAC fundamental-matrix inliers replace the match count
   double ransac_threshold = 3.0;  // RANSAC distance to the epipolar line, pixels
@@ -51,6 +52,7 @@ struct OrbOptions {
     v("lsh_key_bits", lsh_key_bits, "LSH key size, bits");
     v("lsh_multi_probe", lsh_multi_probe, "LSH multi-probe level");
     v("lsh_neighbours", lsh_neighbours, "LSH neighbours voting per query feature");
+    v("lsh_seed", lsh_seed, "LSH hash-table seed, >= 0");
     v("candidates", candidates, "templates re-scored exactly");
     v("geometric_check", geometric_check, "RANSAC fundamental-matrix inliers");
     v("ransac_threshold", ransac_threshold, "RANSAC threshold, pixels");

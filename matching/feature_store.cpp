@@ -30,13 +30,9 @@ bool lessMatch(const Match& a, const Match& b) { return a.error < b.error || (a.
 
 FeatureStore::FeatureStore(const descriptors::FeatureMatching& options) : options_(options) {
   options_.check("feature store");
-  // FLANN keeps pointers into each template's own buffer, so templates are
-  // separate allocations rather than one growing (moving) block. FLANN's
-  // addPoints rebuilding on each doubling of the size: measured faster to
-  // fill than adding every point to the tables one by one
-  // (docs/descriptors-orb.md).
+  // The tables are made here, seeded, on the thread that makes the store.
   lsh_ = std::make_unique<FlannLsh>(
-      LshParams{options_.lsh_tables, options_.lsh_key_bits, options_.lsh_multi_probe, 2.0}, 32);
+      LshParams{options_.lsh_tables, options_.lsh_key_bits, options_.lsh_multi_probe, options_.lsh_seed});
 }
 
 FeatureStore::~FeatureStore() = default;
@@ -53,6 +49,7 @@ uint32_t FeatureStore::add(const descriptors::FeatureSet& set) {
   const auto n = static_cast<size_t>(t.descriptors.rows);
   if (options_.index == "lsh" && n > 0) lsh_->add(t.descriptors.ptr<uint8_t>(), n);
   feature_template_.insert(feature_template_.end(), n, id);
+  features_before_.push_back(feature_template_.size());
   templates_.push_back(std::move(t));
   return id;
 }
@@ -113,16 +110,17 @@ std::vector<uint32_t> FeatureStore::voteCandidates(const descriptors::FeatureSet
   if (query.descriptors.empty() || end == 0 || lsh_->size() == 0) return {};
   if (query.descriptors.type() != CV_8UC1 || query.descriptors.cols != 32 || !query.descriptors.isContinuous())
     throwInput("feature store: query descriptors must be continuous N x 32 CV_8U");
-  std::vector<std::vector<size_t>> ids;
-  std::vector<std::vector<unsigned int>> dists;
-  lsh_->knn(query.descriptors.ptr<uint8_t>(), static_cast<size_t>(query.descriptors.rows),
-            static_cast<size_t>(options_.lsh_neighbours), ids, dists);
+  // Only the features of templates [0, end) are searched: the neighbours are
+  // those of an index holding the eligible templates alone.
+  const std::vector<std::vector<LshNeighbour>> neighbours =
+      lsh_->knn(query.descriptors.ptr<uint8_t>(), static_cast<size_t>(query.descriptors.rows),
+                static_cast<size_t>(options_.lsh_neighbours), features_before_[end]);
   std::vector<uint32_t> votes(end, 0), last_voter(end, UINT32_MAX), voted;
-  for (size_t q = 0; q < ids.size(); ++q) {
-    for (size_t r = 0; r < ids[q].size(); ++r) {
-      if (static_cast<int>(dists[q][r]) > options_.max_hamming) break;  // nearest first: the rest are further
-      const uint32_t t = feature_template_[ids[q][r]];
-      if (t >= end || last_voter[t] == q) continue;  // ineligible, or this feature already voted for t
+  for (size_t q = 0; q < neighbours.size(); ++q) {
+    for (const LshNeighbour& n : neighbours[q]) {
+      if (n.distance > options_.max_hamming) break;  // nearest first: the rest are further
+      const uint32_t t = feature_template_[n.id];
+      if (last_voter[t] == q) continue;  // this feature already voted for t
       last_voter[t] = static_cast<uint32_t>(q);
       if (votes[t]++ == 0) voted.push_back(t);
     }

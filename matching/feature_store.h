@@ -15,18 +15,19 @@ namespace ratvision::matching {
 
 class FlannLsh;
 
-
 /// Templates of binary features (ORB), compared by counting accepted Hamming
 /// matches (matching/feature_matching.h); the error of a match is the
 /// distance d = 1 - m / sqrt(n_q * n_t) in [0, 1] (1 for an empty set).
 ///
 /// Search ("index"):
 ///  - "brute_force": the exact distance to every eligible template.
-///  - "lsh": every stored feature is in one FLANN LSH index (new templates
-///    are added incrementally); each query feature's `lsh_neighbours`
-///    nearest stored features within max_hamming vote, once per template,
-///    for their templates among [0, end); the max(candidates, k) most-voted templates (ties:
-///    lowest id) get the exact distance.
+///  - "lsh": every stored feature is in one LSH index (matching/flann_lsh.h:
+///    OpenCV's FLANN hash tables, seeded by `lsh_seed`; new templates are
+///    added incrementally). Only the features of templates [0, end) are
+///    searched: each query feature's `lsh_neighbours` nearest distinct
+///    stored features among them, within max_hamming, vote, once per
+///    template; the max(candidates, k) most-voted templates (ties: lowest
+///    id) get the exact distance.
 /// With `geometric_check`, the `candidates` best by exact distance are
 /// re-scored with m = RANSAC fundamental-matrix inliers; every other template
 /// then counts as unverified, distance 1.
@@ -65,7 +66,7 @@ class FeatureStore : public Store {
 
  private:
   struct Template {
-    cv::Mat descriptors;              // N x 32 CV_8U, owned; the LSH index points into it
+    cv::Mat descriptors;              // N x 32 CV_8U, owned
     std::vector<cv::Point2f> points;  // keypoint positions, pixels
   };
   std::vector<Match> finish(const descriptors::FeatureSet& query, std::vector<Match> scored, uint32_t end,
@@ -74,6 +75,7 @@ class FeatureStore : public Store {
   descriptors::FeatureMatching options_;
   std::vector<Template> templates_;
   std::vector<uint32_t> feature_template_;  // template id of each stored feature, in LSH point order
+  std::vector<size_t> features_before_{0};  // stored features of templates [0, t), for t = 0..size()
   std::unique_ptr<FlannLsh> lsh_;
 };
 

@@ -80,11 +80,9 @@ cv::Mat stack(std::initializer_list<cv::Mat> parts) {
 }
 
 // LSH voting with one hash table: identical rows share a bucket whatever
-// FLANN's (unseedable) choice of key bits, and multi-probe level 2 reaches
-// every bucket within 2 key bits, so rows within 2 bits of a query row are
-// always found. One table also keeps FLANN from returning a stored row once
-// per table that holds it (see DISABLED_NeighboursAreDistinctStoredFeatures),
-// so the neighbours below are distinct rows and the votes are exact.
+// the seed's choice of key bits, and multi-probe level 2 reaches every
+// bucket within 2 key bits, so rows within 2 bits of a query row are always
+// found, and the votes below are exact.
 FeatureMatching oneTable() {
   FeatureMatching m = opts("lsh");
   m.lsh_tables = 1;
@@ -103,15 +101,14 @@ TEST(FeatureStore, AQueryFeatureVotesOncePerTemplate) {
   const FeatureSet t1 = testing::featureSet(stack({g, testing::randomRows(rng, 4)}));
   const FeatureSet q = testing::featureSet(stack({f, g}));
   // Precondition: f's 4 nearest stored features are the 4 copies in template 0.
-  FlannLsh lsh(LshParams{1, 12, 0, 2.0}, 32);
+  FlannLsh lsh(LshParams{1, 12, 0, 0});
   lsh.add(t0.descriptors.ptr<uint8_t>(), 8);
-  std::vector<std::vector<size_t>> ids;
-  std::vector<std::vector<unsigned int>> dists;
-  lsh.knn(f.ptr<uint8_t>(), 1, 4, ids, dists);
-  ASSERT_EQ(ids[0].size(), 4u);
-  std::sort(ids[0].begin(), ids[0].end());
-  EXPECT_EQ(ids[0], (std::vector<size_t>{0, 1, 2, 3}));
-  EXPECT_EQ(dists[0], (std::vector<unsigned int>{0, 0, 0, 0}));
+  const auto found = lsh.knn(f.ptr<uint8_t>(), 1, 4, 8);
+  ASSERT_EQ(found[0].size(), 4u);
+  for (uint32_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(found[0][i].id, i);
+    EXPECT_EQ(found[0][i].distance, 0);
+  }
 
   FeatureMatching m = oneTable();
   m.lsh_neighbours = 4;
@@ -185,13 +182,12 @@ TEST(FeatureStore, VotingDistanceCapIsInclusive) {
   EXPECT_EQ(wider.voteCandidates(testing::featureSet(f), 2, 10), (std::vector<uint32_t>{0, 1}));
 }
 
-TEST(FeatureStore, DISABLED_NeighboursAreDistinctStoredFeatures) {
-  // feature_store.h: "each query feature's lsh_neighbours nearest stored
-  // features ... vote". With 4 tables, FLANN's knnSearch returns the 1-bit
-  // copy once per table that holds it, so it fills both neighbour slots and
-  // the 2-bit copy (template 1) gets no vote: this returns {0}. Disabled:
-  // a known bug (docs/testing.md), left for the store issue, which replaces
-  // the LSH index; enable it with the fix.
+TEST(FeatureStore, NeighboursAreDistinctStoredFeatures) {
+  // feature_store.h: "each query feature's lsh_neighbours nearest distinct
+  // stored features ... vote". With 4 tables the 1-bit copy is a candidate
+  // once per table; counted once, it leaves the second neighbour slot to the
+  // 2-bit copy (template 1). Standalone FLANN 1.9.2's knnSearch returned the
+  // 1-bit copy in both slots, and this gave {0} (docs/testing.md).
   std::mt19937 rng(24);
   const cv::Mat f = testing::randomRows(rng, 1);
   FeatureMatching m = opts("lsh");
@@ -271,6 +267,54 @@ TEST(FeatureStore, EndIsRespected) {
     }
     EXPECT_TRUE(store.best(q, 0, 5).empty()) << index;
     EXPECT_EQ(store.best(q, 3, 5).size(), 3u) << index;
+  }
+}
+
+TEST(FeatureStore, NearerIneligibleFeaturesDoNotCrowdOutEligibleOnes) {
+  // One-sequence retrieval in small: the query's nearest stored features are
+  // in the templates just before it (1-4, inside the gap, copies of f); the
+  // eligible template 0 holds f with 3 bits flipped. Searching every
+  // template and dropping the ineligible ones afterwards left nothing: f's 4
+  // neighbours are the 4 exact copies. Only templates [0, end) are searched.
+  std::mt19937 rng(26);
+  const cv::Mat f = testing::randomRows(rng, 1);
+  FeatureMatching m = opts("lsh");
+  m.lsh_multi_probe = 3;  // 3 flipped bits are found in every table
+  FeatureStore store(m);
+  store.add(testing::featureSet(stack({flipBits(f, {5, 90, 201}), testing::randomRows(rng, 3)})));
+  for (int t = 1; t <= 4; ++t) store.add(testing::featureSet(stack({testing::randomRows(rng, 3), f})));
+  const FeatureSet q = testing::featureSet(f);
+  EXPECT_EQ(store.voteCandidates(q, 5, 10), (std::vector<uint32_t>{1, 2, 3, 4}));  // all eligible: the copies
+  EXPECT_EQ(store.voteCandidates(q, 1, 10), (std::vector<uint32_t>{0}));
+  // One match between a 1-feature query and a 4-feature template:
+  // d = 1 - 1 / sqrt(1 * 4) = 0.5.
+  const auto top = store.best(q, 1, 1);
+  ASSERT_EQ(top.size(), 1u);
+  EXPECT_EQ(top[0].id, 0u);
+  EXPECT_DOUBLE_EQ(top[0].error, 0.5);
+}
+
+TEST(FeatureStore, EligibleSearchEqualsAStoreOfTheEligibleTemplatesAlone) {
+  // For any end, growing or shrinking: the LSH answer among [0, end) is the
+  // one of a store that never saw the later templates (same seed, same
+  // tables).
+  const World w = makeWorld(80, 12);
+  FeatureStore all(opts("lsh"));
+  for (const auto& t : w.templates) all.add(t);
+  for (uint32_t end : {71u, 35u, 80u, 8u, 64u}) {
+    FeatureStore first(opts("lsh"));
+    for (uint32_t t = 0; t < end; ++t) first.add(w.templates[t]);
+    for (const FeatureSet& q : w.queries) {
+      EXPECT_EQ(all.voteCandidates(q, end, 20), first.voteCandidates(q, end, 20)) << end;
+      std::vector<Match> a_all, f_all;
+      const auto a = all.bestLsh(q, end, 3, &a_all), f = first.bestLsh(q, end, 3, &f_all);
+      ASSERT_EQ(a.size(), f.size()) << end;
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].id, f[i].id) << end;
+        EXPECT_EQ(a[i].error, f[i].error) << end;
+      }
+      EXPECT_EQ(a_all.size(), f_all.size()) << end;
+    }
   }
 }
 

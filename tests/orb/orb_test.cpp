@@ -279,7 +279,7 @@ TEST(Orb, MurArtalPresetResolvesToItsSourceAndReachesOrb) {
       Json::parse(R"({"nfeatures": 1000, "scale_factor": 1.2, "nlevels": 8, "fast_threshold": 20,
     "edge_threshold": 19, "patch_size": 31, "upscale": 1.0, "ratio": 0.8, "mutual": true, "max_hamming": 64,
     "match_threshold": 0.92, "index": "lsh", "lsh_tables": 4, "lsh_key_bits": 12, "lsh_multi_probe": 0,
-    "lsh_neighbours": 4, "candidates": 10, "geometric_check": false, "ransac_threshold": 3.0})");
+    "lsh_neighbours": 4, "lsh_seed": 0, "candidates": 10, "geometric_check": false, "ransac_threshold": 3.0})");
   EXPECT_EQ(d->options(), want);
   // The features are cv::ORB's with exactly these parameters: more than the
   // default 500 on a rich image, found 19 pixels from the edge.
@@ -357,6 +357,9 @@ TEST(Orb, OptionLimitsOnBothSides) {
   EXPECT_FALSE(ok({{"patch_size", 1}}));
   EXPECT_TRUE(ok({{"match_threshold", 1.0}}));
   EXPECT_FALSE(ok({{"match_threshold", 1.0625}}));
+  EXPECT_TRUE(ok({{"lsh_seed", 0}}));
+  EXPECT_FALSE(ok({{"lsh_seed", -1}}));
+  EXPECT_TRUE(ok({{"lsh_seed", 2147483647}}));
 }
 
 }  // namespace
