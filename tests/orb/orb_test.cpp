@@ -43,6 +43,10 @@ TEST(Orb, DefaultsAndResolvedOptions) {
   EXPECT_EQ(m.index, "lsh");
   EXPECT_EQ(m.lsh_tables, o["lsh_tables"].get<int>());
   EXPECT_EQ(m.lsh_neighbours, o["lsh_neighbours"].get<int>());
+  EXPECT_EQ(o["lsh_seed"], 0);
+  // Every matching key reaches the store's options.
+  const auto seeded = std::get<FeatureMatching>(orb({{"lsh_seed", 7}})->comparison());
+  EXPECT_EQ(seeded.lsh_seed, 7);
 }
 
 TEST(Orb, BadOptionsNameTheKeyAndRange) {
