@@ -1,7 +1,10 @@
 #include "descriptors/preprocess.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 
 #include <opencv2/imgproc.hpp>
 
@@ -69,30 +72,107 @@ void sumNormalise(std::vector<double>& cells) {
   for (double& v : cells) v /= sum;
 }
 
-void patchNormalise(std::vector<double>& cells, int rows, int cols, int p, double min_std) {
-  const std::vector<double> in = cells;
-  const double total = static_cast<double>((2 * p + 1) * (2 * p + 1));
-  auto at = [&](int x, int y) {
-    return in[static_cast<size_t>(std::clamp(y, 0, rows - 1)) * cols + std::clamp(x, 0, cols - 1)];
-  };
-  for (int x = 0; x < cols; ++x) {
-    for (int y = 0; y < rows; ++y) {
-      // Window sums in OpenRatSLAM's order (x outer, y inner) so the doubles agree.
-      double sum = 0;
-      for (int px = x - p; px <= x + p; ++px)
-        for (int py = y - p; py <= y + p; ++py) sum += at(px, py);
-      const double mean = sum / total;
-      double sq = 0;
-      for (int px = x - p; px <= x + p; ++px)
-        for (int py = y - p; py <= y + p; ++py) sq += (at(px, py) - mean) * (at(px, py) - mean);
-      const double sd = std::sqrt(sq / total);
-      double& out = cells[static_cast<size_t>(y) * cols + x];
-      if (sd < min_std) {
-        out = 0.5;
-      } else {
-        out = std::max(0.0, std::min(1.0, ((at(x, y) - mean) / sd + 3.0) / 6.0));
-      }
+namespace {
+
+// Window sums kept as an unevaluated pair hi + lo, about twice a double's
+// precision: n * sum(x^2) - sum(x)^2 then keeps the variance of a window
+// whose mean is far from zero (1e6 + small, or a dark window in a bright
+// frame), where the textbook E[x^2] - E[x]^2 in doubles cancels it away.
+
+// x with its low 27 significand bits cleared. x = top(x) + (x - top(x))
+// exactly, in 26 and 27 significant bits, so products of the parts are exact
+// (no fused multiply-add needed, and contraction cannot change them).
+inline double top(double x) {
+  constexpr uint64_t kLow27 = (uint64_t{1} << 27) - 1;
+  return std::bit_cast<double>(std::bit_cast<uint64_t>(x) & ~kLow27);
+}
+
+// hi + a, exactly, as hi + (the rounding error added to lo): Knuth's TwoSum.
+inline void addTo(double& hi, double& lo, double a) {
+  const double s = hi + a;
+  const double b = s - hi;
+  lo += (hi - (s - b)) + (a - b);
+  hi = s;
+}
+
+// Sums over the clamped window [i - p, i + p] of each of `count` lines of n
+// values, `along` apart within a line and `across` apart between lines, by
+// sliding: O(n + p) per line. The lines advance together (inner loop over
+// lines), so their sums are independent chains the CPU overlaps or
+// vectorises. Without kLo the input's lo parts are zero.
+template <bool kLo>
+void windowSums(const double* __restrict hi, const double* __restrict lo, int count, int n,
+                size_t along, size_t across, int p, double* __restrict out_hi,
+                double* __restrict out_lo) {
+  auto at = [&](int i) { return static_cast<size_t>(std::clamp(i, 0, n - 1)) * along; };
+  for (int k = 0; k < count; ++k) out_hi[k * across] = out_lo[k * across] = 0.0;
+  for (int i = -p; i <= p; ++i) {
+    const size_t c = at(i);
+    for (int k = 0; k < count; ++k) {
+      const size_t o = k * across;
+      addTo(out_hi[o], out_lo[o], hi[c + o]);
+      if constexpr (kLo) out_lo[o] += lo[c + o];
     }
+  }
+  for (int i = 1; i < n; ++i) {
+    const size_t in = at(i + p), out = at(i - 1 - p), prev = (i - 1) * along, cur = i * along;
+    for (int k = 0; k < count; ++k) {
+      const size_t o = k * across;
+      // The step in - out, exactly as d + e, then added to the running sum.
+      const double d = hi[in + o] - hi[out + o];
+      const double b = d - hi[in + o];
+      double e = (hi[in + o] - (d - b)) + (-hi[out + o] - b);
+      if constexpr (kLo) e += lo[in + o] - lo[out + o];
+      const double s = out_hi[prev + o] + d;
+      const double bs = s - out_hi[prev + o];
+      e += (out_hi[prev + o] - (s - bs)) + (d - bs);
+      out_hi[cur + o] = s;
+      out_lo[cur + o] = out_lo[prev + o] + e;
+    }
+  }
+}
+
+}  // namespace
+
+void patchNormalise(std::vector<double>& cells, int rows, int cols, int p, double min_std) {
+  CV_Assert(rows > 0 && cols > 0 && p > 0 && cells.size() == static_cast<size_t>(rows) * cols);
+  const size_t n = cells.size();
+  const std::unique_ptr<double[]> buf(new double[8 * n]);  // each element is written before it is read
+  double* sq_hi = buf.get();
+  double* sq_lo = sq_hi + n;
+  for (size_t i = 0; i < n; ++i) {
+    // x^2 = t^2 + 2tu + u^2 with t = top(x), u = x - t: the first two exact.
+    const double t = top(cells[i]), u = cells[i] - t;
+    sq_hi[i] = t * t;
+    sq_lo[i] = u * u;
+    addTo(sq_hi[i], sq_lo[i], 2 * t * u);
+  }
+  // Rows, then columns of the row sums: each window is a clamped box.
+  double* r1_hi = sq_lo + n;
+  double* r1_lo = r1_hi + n;
+  double* r2_hi = r1_lo + n;
+  double* r2_lo = r2_hi + n;
+  double* s1_hi = r2_lo + n;
+  double* s1_lo = s1_hi + n;
+  double* s2_hi = sq_hi;  // the squares are no longer needed then
+  double* s2_lo = sq_lo;
+  const auto ucols = static_cast<size_t>(cols);
+  windowSums<false>(cells.data(), nullptr, rows, cols, 1, ucols, p, r1_hi, r1_lo);
+  windowSums<true>(sq_hi, sq_lo, rows, cols, 1, ucols, p, r2_hi, r2_lo);
+  windowSums<true>(r1_hi, r1_lo, cols, rows, ucols, 1, p, s1_hi, s1_lo);
+  windowSums<true>(r2_hi, r2_lo, cols, rows, ucols, 1, p, s2_hi, s2_lo);
+  const double total = static_cast<double>((2 * p + 1) * (2 * p + 1));
+  for (size_t i = 0; i < n; ++i) {
+    // n^2 var = n S2 - S1^2, from exact products of the split parts.
+    const double t = top(s2_hi[i]), u = s2_hi[i] - t;
+    const double c = top(s1_hi[i]), d = s1_hi[i] - c;
+    const double num = ((total * t - c * c) + (total * u - 2 * c * d)) +
+                       (total * s2_lo[i] - 2 * s1_hi[i] * s1_lo[i] - d * d);
+    const double sd = std::sqrt(std::max(0.0, num) / (total * total));
+    const double mean = (s1_hi[i] + s1_lo[i]) / total;
+    // Both sides computed, then selected: the loop vectorises.
+    const double z = std::max(0.0, std::min(1.0, ((cells[i] - mean) / sd + 3.0) / 6.0));
+    cells[i] = sd < min_std ? 0.5 : z;
   }
 }
 

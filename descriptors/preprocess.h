@@ -37,7 +37,10 @@ void sumNormalise(std::vector<double>& cells);
 /// Patch normalisation of a rows x cols grid with radius p: each cell becomes
 /// its z-score over the (2p+1)^2 window (clamped borders, population standard
 /// deviation) mapped to (z + 3) / 6 and clipped to [0, 1]; a cell whose
-/// window has a standard deviation below min_std becomes 0.5.
+/// window has a standard deviation below min_std becomes 0.5. The window
+/// sums slide along rows and then columns (O(1) per cell for any p >= 1) in
+/// twice a double's precision, so the values equal the direct (2p+1)^2 sums
+/// of OpenRatSLAM to rounding (docs/descriptors.md).
 void patchNormalise(std::vector<double>& cells, int rows, int cols, int p, double min_std);
 
 /// Grey value / 255 (a colour pixel's grey value is (R + G + B) / 3) of an

@@ -37,9 +37,9 @@ void ProfileOptions::check(const std::string& where) const {
   if (vt_panoramic) {
     checkRange(where, "vt_shift_match", vt_shift_match, 0, 4096);
   } else {
-    // The central X - 2s columns must remain, and OpenRatSLAM's row loop
-    // covers every row only while 3s < X.
-    checkRange(where, "vt_shift_match", vt_shift_match, 0, (template_x_size - 1) / 3);
+    // The central X - 2s columns must remain (2s < X), as in OpenRatSLAM,
+    // whose row loop then covers every row.
+    checkRange(where, "vt_shift_match", vt_shift_match, 0, (template_x_size - 1) / 2);
   }
   checkRange(where, "vt_match_threshold", vt_match_threshold, 0.0,
              std::numeric_limits<double>::max());

@@ -41,7 +41,7 @@ TEST(ConfigErrors, OptionErrorsNameTheConfigFile) {
   const std::string dir = "config_errors_file";
   const std::string path = (freshDir(dir) / "my.json").string();
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "intensity_profile", "options": {"vt_shift_match": -1}})"),
-            path + ": intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 19]");
+            path + ": intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 29]");
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "orb", "options": {"nfeatures": "many"}})"),
             path + ": orb: key 'nfeatures' must be an integer, got \"many\"");
   EXPECT_EQ(configFileError(dir, R"({"descriptor": "sift"})").rfind(path + ": unknown descriptor 'sift'; valid", 0), 0u);
@@ -49,7 +49,7 @@ TEST(ConfigErrors, OptionErrorsNameTheConfigFile) {
   EXPECT_EQ(loadConfigFile(ok).where, ok.string());
   // Without a `where`, as before: the descriptor alone.
   EXPECT_EQ(createError("intensity_profile", {{"vt_shift_match", -1}}),
-            "intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 19]");
+            "intensity_profile: key 'vt_shift_match' = -1 is out of range [0, 29]");
   EXPECT_EQ(createError("gabor_grid", {{"scales", 0}}, "preset x"),
             "preset x: gabor_grid: key 'scales' = 0 is out of range [1, 8]");
 }

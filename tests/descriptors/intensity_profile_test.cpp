@@ -291,12 +291,16 @@ TEST(IntensityProfile, TemplateGridFitsTheCropUpToItsLastPixel) {
 }
 
 TEST(IntensityProfile, ShiftRangeBoundary) {
-  // Non-panoramic: 3 s < X, so s <= 19 for 60 columns; panoramic: any s.
-  EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 19}}));
-  EXPECT_NE(configError([] {
-              make({{"template_x_size", 60}, {"vt_shift_match", 20}});
-            }).find("[0, 19]"),
-            std::string::npos);
+  // Non-panoramic: 2 s < X, as OpenRatSLAM, so s <= 29 for 60 columns
+  // (OpenRatSLAM's own default, 60 columns with shift 25, fits) and s <= 4
+  // for 10; panoramic: any s.
+  EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 29}}));
+  EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 25}}));
+  EXPECT_EQ(configError([] { make({{"template_x_size", 60}, {"vt_shift_match", 30}}); }),
+            "test: key 'vt_shift_match' = 30 is out of range [0, 29]");
+  EXPECT_NO_THROW(make({{"template_x_size", 10}, {"template_y_size", 3}, {"vt_shift_match", 4}}));
+  EXPECT_EQ(configError([] { make({{"template_x_size", 10}, {"template_y_size", 3}, {"vt_shift_match", 5}}); }),
+            "test: key 'vt_shift_match' = 5 is out of range [0, 4]");
   EXPECT_NO_THROW(make({{"template_x_size", 60}, {"vt_shift_match", 40}, {"vt_panoramic", true}}));
 }
 

@@ -8,10 +8,14 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
+#include "datasets/sequence.h"
+#include "tests/support/shared_data.h"
 
 namespace ratvision::descriptors {
 namespace {
@@ -51,37 +55,51 @@ TEST(Crop, EveryLimitIsPixelExactOnBothSides) {
   EXPECT_EQ(resolved(Crop{}), cv::Rect(0, 0, 10, 8));  // -1: the whole image
 }
 
-// ---- Patch normalisation: a plain reference with its own loops. ----
+// ---- Patch normalisation against a plain reference. ----
 
-// Cell (r, c) of a rows x cols grid with clamped borders.
-double cellAt(const std::vector<double>& v, int rows, int cols, int r, int c) {
-  r = r < 0 ? 0 : (r >= rows ? rows - 1 : r);
-  c = c < 0 ? 0 : (c >= cols ? cols - 1 : c);
-  return v[static_cast<size_t>(r * cols + c)];
-}
-
+// The direct (2p+1)^2 window sums that patchNormalise replaced, kept here as
+// the reference: OpenRatSLAM's loop (x outer, y inner, clamped borders), two
+// passes over each window, population std.
 std::vector<double> referencePatch(
     const std::vector<double>& in, int rows, int cols, int p, double min_std) {
   std::vector<double> out(in.size());
-  const double n = (2.0 * p + 1) * (2.0 * p + 1);
+  const double total = static_cast<double>((2 * p + 1) * (2 * p + 1));
+  auto at = [&](int x, int y) {
+    return in[static_cast<size_t>(std::clamp(y, 0, rows - 1)) * cols + std::clamp(x, 0, cols - 1)];
+  };
+  for (int x = 0; x < cols; ++x) {
+    for (int y = 0; y < rows; ++y) {
+      double sum = 0;
+      for (int px = x - p; px <= x + p; ++px)
+        for (int py = y - p; py <= y + p; ++py) sum += at(px, py);
+      const double mean = sum / total;
+      double sq = 0;
+      for (int px = x - p; px <= x + p; ++px)
+        for (int py = y - p; py <= y + p; ++py) sq += (at(px, py) - mean) * (at(px, py) - mean);
+      const double sd = std::sqrt(sq / total);
+      double& o = out[static_cast<size_t>(y) * cols + x];
+      o = sd < min_std ? 0.5 : std::max(0.0, std::min(1.0, ((at(x, y) - mean) / sd + 3.0) / 6.0));
+    }
+  }
+  return out;
+}
+
+// patchNormalise and the reference agree at every cell to 1e-12; returns the
+// largest difference.
+double expectSameAsReference(const std::vector<double>& in, int rows, int cols, int p, double min_std) {
+  const std::vector<double> want = referencePatch(in, rows, cols, p, min_std);
+  std::vector<double> got = in;
+  patchNormalise(got, rows, cols, p, min_std);
+  double worst = 0;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      double sum = 0;
-      for (int dr = -p; dr <= p; ++dr)
-        for (int dc = -p; dc <= p; ++dc) sum += cellAt(in, rows, cols, r + dr, c + dc);
-      const double mean = sum / n;
-      double sq = 0;
-      for (int dr = -p; dr <= p; ++dr)
-        for (int dc = -p; dc <= p; ++dc)
-          sq += std::pow(cellAt(in, rows, cols, r + dr, c + dc) - mean, 2);
-      const double sd = std::sqrt(sq / n);
-      double v = 0.5;
-      if (sd >= min_std)
-        v = std::min(1.0,
-                     std::max(0.0, ((in[static_cast<size_t>(r * cols + c)] - mean) / sd + 3) / 6));
-      out[static_cast<size_t>(r * cols + c)] = v;
+      const size_t i = static_cast<size_t>(r * cols + c);
+      EXPECT_NEAR(got[i], want[i], 1e-12)
+          << rows << "x" << cols << " p " << p << " min_std " << min_std << " cell (" << r << ", " << c
+          << ") input " << in[i];
+      worst = std::max(worst, std::abs(got[i] - want[i]));
     }
-  return out;
+  return worst;
 }
 
 std::vector<double> randomCells(int n, unsigned seed) {
@@ -166,6 +184,97 @@ TEST(PatchNormalisation, WindowsBelowTheStdFloorBecomeOneHalf) {
   v = twoLevel(3, true);
   patchNormalise(v, 5, 5, 2, 0.35);  // floor above it: 0.5
   EXPECT_DOUBLE_EQ(v[12], 0.5);
+}
+
+TEST(PatchNormalisation, EveryGridAndRadiusAgreesWithTheDirectSumsAtEveryCell) {
+  // Windows wider than the grid (p >= rows or cols), one row, one column;
+  // 1x1 is a flat window (below).
+  unsigned seed = 10;
+  for (int rows : {1, 2, 3, 5, 10, 32})
+    for (int cols : {1, 2, 4, 7, 60, 64})
+      for (int p : {1, 2, 3, 8, 40}) {
+        if (rows * cols == 1) continue;
+        expectSameAsReference(randomCells(rows * cols, ++seed), rows, cols, p, 0.0);
+      }
+}
+
+TEST(PatchNormalisation, AgreesFarFromZero) {
+  // 1e6 + k/1024: the reference's sums are exact here, so it is the true
+  // value; E[x^2] - E[x]^2 in doubles would lose the variance (x^2 ~ 1e12,
+  // whose rounding step 1e-4 exceeds the window variance 0.08).
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> k(0, 1023);
+  for (auto [rows, cols, p] : {std::tuple{10, 60, 2}, {32, 64, 8}, {5, 3, 4}, {1, 9, 2}}) {
+    std::vector<double> v(static_cast<size_t>(rows * cols));
+    for (double& x : v) x = 1e6 + k(rng) / 1024.0;
+    expectSameAsReference(v, rows, cols, p, 0.0);
+  }
+}
+
+TEST(PatchNormalisation, StdExactlyAtTheFloorIsKept) {
+  // 3x3, p = 1: the centre's window is the whole grid, mean 0.5, deviations
+  // +-3/16 (two each) and 0 (five): var 4 * 9/256 / 9 = 1/64, sd exactly
+  // 1/8. The centre (0.6875) has z = 1.5 -> (1.5 + 3) / 6 = 0.75.
+  const std::vector<double> v = {0.6875, 0.5, 0.3125, 0.5, 0.6875, 0.5, 0.3125, 0.5, 0.5};
+  std::vector<double> at = v;
+  patchNormalise(at, 3, 3, 1, 0.125);  // sd == floor: not below it, the z-score
+  EXPECT_EQ(at[4], 0.75);
+  std::vector<double> above = v;
+  patchNormalise(above, 3, 3, 1, std::nextafter(0.125, 1.0));  // one step above sd: 0.5
+  EXPECT_EQ(above[4], 0.5);
+  expectSameAsReference(v, 3, 3, 1, 0.125);
+  expectSameAsReference(v, 3, 3, 1, std::nextafter(0.125, 1.0));
+}
+
+TEST(PatchNormalisation, FlatWindows) {
+  // A flat window has sd 0: below any positive floor it is 0.5, whatever
+  // its value (0.1 and 77/255 are not binary fractions).
+  for (double level : {0.1, 77 / 255.0, 0.5}) {
+    std::vector<double> v(54, level);
+    expectSameAsReference(v, 6, 9, 2, 1e-6);
+    patchNormalise(v, 6, 9, 2, 1e-6);
+    for (double x : v) EXPECT_EQ(x, 0.5) << level;
+  }
+  // With no floor a flat window is 0 / 0, which the clip turns into 1 (as
+  // OpenRatSLAM does). Only levels whose sums are exact have a defined
+  // result; elsewhere the direct sums give rounding noise (docs/descriptors.md).
+  for (double level : {0.0, 0.5, 1.0}) {
+    std::vector<double> v(54, level);
+    expectSameAsReference(v, 6, 9, 2, 0.0);
+    patchNormalise(v, 6, 9, 2, 0.0);
+    for (double x : v) EXPECT_EQ(x, 1.0) << level;
+  }
+  // Flat and textured windows in one grid: the left half is 0.2, the right
+  // half random; windows wholly in the left half are flat.
+  std::vector<double> v = randomCells(8 * 12, 99);
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < 6; ++c) v[static_cast<size_t>(r * 12 + c)] = 0.2;
+  expectSameAsReference(v, 8, 12, 2, 1e-6);
+  patchNormalise(v, 8, 12, 2, 1e-6);
+  EXPECT_EQ(v[0], 0.5);       // window columns 0..2: flat
+  EXPECT_EQ(v[3], 0.5);       // columns 1..5: still flat
+  EXPECT_NE(v[4], 0.5);       // columns 2..6: one textured column
+}
+
+TEST(PatchNormalisation, RealNordlandFramesAgreeWithTheDirectSums) {
+  // 64x32 frames as whole-image 64x32 templates (one cell per pixel), at the
+  // radii of the presets and the literature's p = 8. The floor 1e-9 turns
+  // only flat windows into 0.5 (any other window of 8-bit grey values has
+  // sd >= 1e-3 / 255): with no floor their value is rounding noise.
+  const auto root = testing::sharedData("nordland-64x32");
+  RATVISION_REQUIRE_SHARED_DATA(root / "winter");
+  auto seq = datasets::openImageFolder(root / "winter");
+  double worst = 0;
+  int frames = 0;
+  for (size_t f = 0; f < seq->size(); f += 40, ++frames) {
+    const cv::Mat image = seq->frame(f);
+    ASSERT_EQ(image.size(), cv::Size(64, 32));
+    const std::vector<double> cells = blockMeans(image, cv::Rect(0, 0, 64, 32), 64, 32);
+    for (int p : {1, 2, 4, 8}) worst = std::max(worst, expectSameAsReference(cells, 32, 64, p, 1e-9));
+  }
+  EXPECT_EQ(frames, 30);
+  EXPECT_LT(worst, 1e-12);
+  std::cout << "largest difference from the direct sums: " << worst << "\n";
 }
 
 // ---- Colour to grey: (R + G + B) / 3 on every holistic path. ----

@@ -27,13 +27,17 @@ const Json& expectedPresets() {
       "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
                   "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
                   "vt_match_threshold": 0.09}},
+    "milford2012_seqslam": {"descriptor": "intensity_profile", "source": "Milford and Wyeth 2012 (SeqSLAM", "threshold": 0.1,
+      "options": {"template_x_size": 64, "template_y_size": 32, "vt_normalisation": 0, "vt_patch_normalisation": 4,
+                  "vt_min_patch_normalisation_std": 1e-6, "vt_shift_match": 0, "vt_match_threshold": 0.1}},
     "openratslam_irat": {"descriptor": "intensity_profile", "source": "config_irataus", "threshold": 0.03,
       "options": {"image_crop_y_max": 150, "template_x_size": 60, "template_y_size": 20, "vt_shift_match": 4,
                   "vt_step_match": 1, "vt_normalisation": 0, "vt_match_threshold": 0.03}},
     "openratslam_newcollege": {"descriptor": "intensity_profile", "source": "config_oxford_newcollege",
       "threshold": 0.054,
-      "options": {"template_x_size": 60, "template_y_size": 10, "vt_panoramic": true, "vt_step_match": 1,
-                  "vt_normalisation": 0, "vt_patch_normalisation": 2, "vt_match_threshold": 0.054}},
+      "options": {"template_x_size": 60, "template_y_size": 10, "vt_panoramic": true, "vt_shift_match": 25,
+                  "vt_step_match": 5, "vt_normalisation": 0, "vt_patch_normalisation": 2,
+                  "vt_match_threshold": 0.054}},
     "openratslam_stlucia": {"descriptor": "intensity_profile", "source": "config_stlucia", "threshold": 0.085,
       "options": {"image_crop_x_min": 40, "image_crop_x_max": 600, "image_crop_y_min": 150,
                   "image_crop_y_max": 300, "template_x_size": 60, "template_y_size": 10, "vt_shift_match": 5,
@@ -91,22 +95,25 @@ TEST(Presets, ProfilePresetsCompareAsTheirSourcesSay) {
   // The comparison each profile preset hands the matcher: grid, shift, step, panoramic.
   struct Want {
     const char* name;
-    int rows, cols, shift;
+    int rows, cols, shift, step;
     bool panoramic;
   };
-  const Want wants[] = {{"kyprou2009_indoor", 1, 60, 5, false},
-                        {"openratslam_irat", 20, 60, 4, false},
-                        {"openratslam_newcollege", 10, 60, 5, true},
-                        {"openratslam_stlucia", 10, 60, 5, false},
-                        {"yu2020_ft_profile", 1, 60, 5, false}};
+  // New College sets neither shift nor step, so OpenRatSLAM's defaults apply:
+  // step 5 (its panoramic offsets 0, 5, ..., 55) and shift 25 (unused there).
+  const Want wants[] = {{"kyprou2009_indoor", 1, 60, 5, 1, false},
+                        {"milford2012_seqslam", 32, 64, 0, 1, false},
+                        {"openratslam_irat", 20, 60, 4, 1, false},
+                        {"openratslam_newcollege", 10, 60, 25, 5, true},
+                        {"openratslam_stlucia", 10, 60, 5, 1, false},
+                        {"yu2020_ft_profile", 1, 60, 5, 1, false}};
   for (const Want& w : wants) {
     const Preset& p = findPreset(w.name);
     const ShiftedSad c =
         std::get<ShiftedSad>(Descriptor::create(p.descriptor, p.options)->comparison());
     EXPECT_EQ(c.rows, w.rows) << w.name;
     EXPECT_EQ(c.cols, w.cols) << w.name;
-    EXPECT_EQ(c.shift, w.shift) << w.name;  // New College: the default 5, panoramic ignores it
-    EXPECT_EQ(c.step, 1) << w.name;
+    EXPECT_EQ(c.shift, w.shift) << w.name;
+    EXPECT_EQ(c.step, w.step) << w.name;
     EXPECT_EQ(c.panoramic, w.panoramic) << w.name;
     EXPECT_FALSE(c.total) << w.name;
   }
@@ -126,6 +133,10 @@ TEST(Presets, PublishedValues) {
   EXPECT_TRUE(std::get<ShiftedSad>(nc->comparison()).panoramic);
   EXPECT_EQ(nc->options()["vt_patch_normalisation"], 2);
   EXPECT_DOUBLE_EQ(nc->matchThreshold(), 0.054);
+  EXPECT_EQ(std::get<ShiftedSad>(nc->comparison()).step, 5);  // OpenRatSLAM's default: the file sets none
+  auto seq = Descriptor::create("intensity_profile", findPreset("milford2012_seqslam").options);
+  EXPECT_EQ(seq->options()["vt_patch_normalisation"], 4);  // a 9x9 window for SeqSLAM's 8x8 patch
+  EXPECT_EQ(std::get<ShiftedSad>(seq->comparison()).shift, 0);
   EXPECT_DOUBLE_EQ(Descriptor::create("intensity_profile", findPreset("kyprou2009_indoor").options)->matchThreshold(), 0.06);
   EXPECT_DOUBLE_EQ(Descriptor::create("intensity_profile", findPreset("kyprou2009_outdoor").options)->matchThreshold(), 0.1);
   EXPECT_DOUBLE_EQ(Descriptor::create("intensity_profile", findPreset("kyprou2009_stlucia").options)->matchThreshold(), 0.09);
@@ -136,7 +147,7 @@ TEST(Presets, UnknownNameListsTheValidOnes) {
     findPreset("stlucia");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("valid presets: kyprou2009_indoor"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("valid presets: kyprou2009_indoor, kyprou2009_outdoor, kyprou2009_stlucia, milford2012_seqslam, openratslam_irat"), std::string::npos);
   }
 }
 
