@@ -34,20 +34,21 @@ struct SynthArgs {
   double gt_radius = 0.5;
   double gt_heading_deg = 45.0;
   size_t min_gap = 50;
-  bool force = false;
+  bool force = false, quiet = false;
 };
 
 struct DescribeArgs {
   std::string image, descriptor, preset, config, out;
   size_t max_pixels = datasets::kDefaultMaxPixels;  // largest image accepted
-  bool force = false;
+  bool force = false, quiet = false;
 };
 
 void addBenchCommand(CLI::App& app, BenchArgs& args);
 void addDescribeCommand(CLI::App& app, DescribeArgs& args);
 int runDescribe(const DescribeArgs& args);
 void addSynthCommand(CLI::App& app, SynthArgs& args);
-void addPresetsCommand(CLI::App& app);
+/// `presets --quiet` is accepted as by every command; the listing is its output.
+void addPresetsCommand(CLI::App& app, bool& quiet);
 int runBench(const BenchArgs& args, const std::string& command_line);
 int runSynth(const SynthArgs& args);
 int runPresets();

@@ -26,6 +26,7 @@ void addDescribeCommand(CLI::App& app, DescribeArgs& a) {
       ->capture_default_str()
       ->check(integerIn(1, kMaxPixelsLimit));
   c->add_flag("--force", a.force, "Replace an earlier RatVision output folder");
+  c->add_flag("--quiet", a.quiet, "No status output");
 }
 
 int runDescribe(const DescribeArgs& a) {
@@ -64,7 +65,7 @@ int runDescribe(const DescribeArgs& a) {
   eval::writePng(eval::renderStages(stages), out.path() / "stages.png");
   writeFileAtomic(out.path() / "descriptor.json", j.dump(2) + "\n");
   out.commit();
-  std::printf("wrote %s/descriptor.json and stages.png\n", out.target().c_str());
+  if (!a.quiet) std::printf("wrote %s/descriptor.json and stages.png\n", out.target().c_str());
   return 0;
 }
 

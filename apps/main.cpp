@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
   apps::addSynthCommand(app, synth);
   apps::DescribeArgs describe;
   apps::addDescribeCommand(app, describe);
-  apps::addPresetsCommand(app);
+  bool presets_quiet = false;  // accepted as by every command; the listing is the output
+  apps::addPresetsCommand(app, presets_quiet);
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
   try {

@@ -27,6 +27,7 @@ void addSynthCommand(CLI::App& app, SynthArgs& a) {
       ->capture_default_str()
       ->check(integerIn(0, kMaxFrames));
   c->add_flag("--force", a.force, "Replace an earlier RatVision output folder");
+  c->add_flag("--quiet", a.quiet, "No status output");
 }
 
 int runSynth(const SynthArgs& a) {
@@ -45,13 +46,15 @@ int runSynth(const SynthArgs& a) {
   writeFileAtomic(out.path() / "ground_truth.csv", csv);
   writeFileAtomic(out.path() / "synth.json", optionsToJson(options).dump(2) + "\n");
   out.commit();
-  std::printf("wrote %zu frames, poses.csv and ground_truth.csv (%zu pairs) to %s\n", world.size(),
+  if (!a.quiet)
+    std::printf("wrote %zu frames, poses.csv and ground_truth.csv (%zu pairs) to %s\n", world.size(),
               gt.numPairs(), out.target().c_str());
   return 0;
 }
 
-void addPresetsCommand(CLI::App& app) {
-  app.add_subcommand("presets", "List the built-in descriptor presets and their sources");
+void addPresetsCommand(CLI::App& app, bool& quiet) {
+  app.add_subcommand("presets", "List the built-in descriptor presets and their sources")
+      ->add_flag("--quiet", quiet, "No status output (the listing is still printed)");
 }
 
 int runPresets() {

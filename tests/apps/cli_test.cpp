@@ -434,6 +434,67 @@ TEST(Cli, DescribeWritesTheDescriptorAndItsStages) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
+TEST(Cli, EveryCommandTakesQuiet) {
+  // With --quiet, synth and describe print nothing; bench prints only its
+  // table (the result); presets still lists (the listing is its output).
+  const fs::path cfg = kTmp / "quiet_world.json";
+  std::ofstream(cfg) << R"({"width": 64, "height": 48, "laps": 2})";
+  const fs::path world = fresh("quiet_synth");
+  Result r = run("synth --quiet --out " + world.string() + " --config " + cfg.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(fs::exists(world / "ground_truth.csv"));
+  r = run("synth --out " + fresh("loud_synth").string() + " --config " + cfg.string());
+  EXPECT_NE(r.out.find("wrote"), std::string::npos);  // without it, the status line
+  const fs::path d = fresh("quiet_describe");
+  r = run("describe " + (world / "frame_000001.png").string() + " --descriptor intensity_profile --quiet --out " +
+          d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out + r.err, "");
+  r = run("presets --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("openratslam_stlucia"), std::string::npos);
+  r = run("bench --quiet --preset kyprou2009_indoor --synth-config " + cfg.string() + " --out " +
+          fresh("quiet_bench").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+// One answer: --store fast and --store exact write the same bytes, every
+// descriptor's defaults and every dense preset that fits 160x120 frames, in
+// both modes (the distance matrix included).
+TEST(Cli, FastAndExactStoresWriteTheSameFiles) {
+  const fs::path cfg = kTmp / "small_world.json";
+  smallWorld();
+  const std::string presets =
+      " --preset kyprou2009_indoor --preset milford2012_seqslam --preset openratslam_newcollege"
+      " --preset prasser2004_gabor --preset yu2020_ft_profile";
+  for (const std::string& which : {std::string(""), presets}) {
+    std::map<std::string, fs::path> out;
+    for (const char* store : {"fast", "exact"}) {
+      out[store] = fresh(std::string("store_") + store);
+      Result r = run("bench --quiet --threads 2 --synth-config " + cfg.string() + which + " --store " + store +
+                     " --out " + out[store].string());
+      ASSERT_EQ(r.status, 0) << r.err;
+    }
+    const Json jf = Json::parse(slurp(out["fast"] / "results.json"));
+    const Json je = Json::parse(slurp(out["exact"] / "results.json"));
+    ASSERT_EQ(jf["runs"].size(), je["runs"].size());
+    for (size_t i = 0; i < je["runs"].size(); ++i) {
+      const Json& rf = jf["runs"][i];
+      const Json& re = je["runs"][i];
+      SCOPED_TRACE(re["label"].get<std::string>());
+      EXPECT_EQ(rf["retrieval"], re["retrieval"]);
+      EXPECT_EQ(rf["learning"], re["learning"]);
+      const std::string folder = re["folder"].get<std::string>();
+      for (const char* file : {"matches.csv", "templates.csv", "pr.csv", "templates.png", "distance.png"}) {
+        EXPECT_EQ(slurp(out["fast"] / folder / file), slurp(out["exact"] / folder / file)) << file;
+      }
+    }
+  }
+}
+
 TEST(Cli, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run("bench --no-such-flag").status, 2);
   EXPECT_EQ(run("").status, 2);

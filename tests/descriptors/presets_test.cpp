@@ -52,7 +52,7 @@ const Json& expectedPresets() {
     "yu2020_ft_profile": {"descriptor": "ft_profile", "source": "Yu, Wu, Xu, Sun and Shi 2020", "threshold": 0.05,
       "options": {"template_x_size": 60, "template_y_size": 1, "vt_normalisation": 0,
                   "profile_sum_normalisation": false, "vt_shift_match": 5, "vt_step_match": 1,
-                  "vt_match_threshold": 0.05, "saliency_band": "mean", "smooth_space": "lab",
+                  "vt_match_threshold": 0.05, "vt_overlap": "full", "saliency_band": "mean", "smooth_space": "lab",
                   "saliency_scale": 1.0, "saliency_normalisation": "lab", "saliency_lab_scale": 100.0}}
   })");
   return kExpected;

@@ -1,23 +1,20 @@
-// The fast path agrees with the exact path on real and synthetic frames, and
-// learning mode reproduces a plain transcription of OpenRatSLAM's
-// local-view-cell loop frame by frame.
+// Learning mode reproduces a plain transcription of OpenRatSLAM's
+// local-view-cell loop frame by frame, on both store paths. (That the fast
+// path equals the exact path everywhere is tests/matching/fast_path_test.cpp
+// and tests/eval/store_paths_test.cpp.)
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <limits>
 
 #include "datasets/sequence.h"
 #include "datasets/synthetic_world.h"
 #include "descriptors/descriptor.h"
-#include "descriptors/presets.h"
 #include "matching/local_view.h"
 #include "matching/template_store.h"
-#include "tests/support/shared_data.h"
 
 namespace ratvision::matching {
 namespace {
-namespace fs = std::filesystem;
 using descriptors::DenseDescriptor;
 
 std::vector<DenseDescriptor> describe(datasets::Sequence& seq, const descriptors::Descriptor& d) {
@@ -28,57 +25,6 @@ std::vector<DenseDescriptor> describe(datasets::Sequence& seq, const descriptors
 
 descriptors::ShiftedSad sadOf(const descriptors::Descriptor& d) {
   return std::get<descriptors::ShiftedSad>(d.comparison());
-}
-
-// Fraction of queries whose fast-path best is the exact best, or a template
-// whose exact error is within 1% of the best exact error.
-double agreement(const std::vector<DenseDescriptor>& refs, const std::vector<DenseDescriptor>& queries,
-                 const descriptors::ShiftedSad& c, size_t min_gap, bool one_sequence) {
-  const int rows = refs[0].rows, cols = refs[0].cols;
-  TemplateStore exact(rows, cols, c, StorePath::kExact), fast(rows, cols, c, StorePath::kFast);
-  for (const auto& r : refs) {
-    exact.add(r);
-    fast.add(r);
-  }
-  size_t agree = 0, total = 0;
-  for (size_t q = 0; q < queries.size(); ++q) {
-    const size_t end = one_sequence ? (q > min_gap ? q - min_gap : 0) : refs.size();
-    if (end == 0) continue;
-    const auto eq = exact.prepare(queries[q]);
-    const Match e = exact.best(eq, static_cast<uint32_t>(end), 1)[0];
-    const Match f = fast.best(fast.prepare(queries[q]), static_cast<uint32_t>(end), 1)[0];
-    const double e_of_f = exact.compare(eq, f.id).error;
-    agree += (f.id == e.id || e_of_f <= 1.01 * e.error) ? 1 : 0;
-    ++total;
-  }
-  return static_cast<double>(agree) / static_cast<double>(total);
-}
-
-TEST(FastPathAgreement, SyntheticSequence) {
-  auto seq = datasets::openSynthetic(datasets::SynthOptions{});
-  for (const char* preset : {"openratslam_newcollege", "kyprou2009_indoor"}) {
-    auto d = descriptors::Descriptor::create("intensity_profile", descriptors::findPreset(preset).options);
-    auto values = describe(*seq, *d);
-    const double a = agreement(values, values, sadOf(*d), 50, true);
-    RecordProperty(preset, std::to_string(a));
-    EXPECT_GE(a, 0.995) << preset;
-  }
-  auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
-  auto values = describe(*seq, *d);
-  EXPECT_GE(agreement(values, values, sadOf(*d), 50, true), 0.995);
-}
-
-TEST(FastPathAgreement, Nordland) {
-  const fs::path root = testing::sharedData("nordland-64x32");
-  RATVISION_REQUIRE_SHARED_DATA(root);
-  auto summer = datasets::openImageFolder(root / "summer");
-  auto winter = datasets::openImageFolder(root / "winter");
-  auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
-  auto refs = describe(*summer, *d);
-  auto queries = describe(*winter, *d);
-  const double a = agreement(refs, queries, sadOf(*d), 0, false);
-  RecordProperty("agreement", std::to_string(a));
-  EXPECT_GE(a, 0.995);
 }
 
 // OpenRatSLAM's LocalViewMatch::compare and on_image_view, written out
@@ -127,18 +73,20 @@ TEST(LearningMode, ReproducesTheOpenRatSlamLoopFrameByFrame) {
   auto seq = datasets::openSynthetic(so);
   auto d = descriptors::Descriptor::create("intensity_profile", Json::object());
   const auto c = sadOf(*d);
-  TemplateStore store(10, 60, c, StorePath::kExact);
-  LocalViewCells cells(store, d->matchThreshold());
-  ReferenceLocalView ref{60, 10, c.shift, c.step, d->matchThreshold(), {}, {}};
-  size_t matched = 0;
-  for (size_t f = 0; f < seq->size(); ++f) {
-    const DenseDescriptor v = std::get<DenseDescriptor>(d->compute(seq->frame(f)));
-    const LearningEvent e = cells.observe(v, static_cast<uint32_t>(f));
-    ASSERT_EQ(e.template_id, ref.observe(v.values)) << "frame " << f;
-    matched += e.is_new ? 0 : 1;
+  const std::vector<DenseDescriptor> views = describe(*seq, *d);
+  for (StorePath path : {StorePath::kExact, StorePath::kFast}) {
+    TemplateStore store(10, 60, c, path);
+    LocalViewCells cells(store, d->matchThreshold());
+    ReferenceLocalView ref{60, 10, c.shift, c.step, d->matchThreshold(), {}, {}};
+    size_t matched = 0;
+    for (size_t f = 0; f < views.size(); ++f) {
+      const LearningEvent e = cells.observe(views[f], static_cast<uint32_t>(f));
+      ASSERT_EQ(e.template_id, ref.observe(views[f].values)) << toString(path) << " frame " << f;
+      matched += e.is_new ? 0 : 1;
+    }
+    EXPECT_GT(matched, views.size() / 4);  // the loop does match, not only learn
+    EXPECT_GT(store.size(), 20u);
   }
-  EXPECT_GT(matched, seq->size() / 4);  // the loop does match, not only learn
-  EXPECT_GT(store.size(), 20u);
 }
 
 }  // namespace
