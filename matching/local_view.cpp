@@ -20,12 +20,15 @@ LearningEvent LocalViewCells::observe(const descriptors::DescriptorValue& value,
   std::optional<Match> m;
   std::optional<Match> overall;  // the unsuppressed best
   if (rules_.expectation_window > 0 && previous_best_ >= 0 && store_.size() > 0) {
-    std::vector<Match> all;
-    const std::vector<Match> top = store_.best(value, static_cast<uint32_t>(store_.size()), 1, &all);
-    if (!top.empty()) overall = top[0];
-    for (const Match& c : all) {
+    // Every template ranked exactly: the first is the unsuppressed best, the
+    // first within the window the expected one.
+    const auto n = static_cast<uint32_t>(store_.size());
+    const std::vector<Match> ranked = store_.best(value, n, n);
+    if (!ranked.empty()) overall = ranked[0];
+    for (const Match& c : ranked) {
       if (std::llabs(static_cast<int64_t>(c.id) - previous_best_) > rules_.expectation_window) continue;
-      if (!m || c.error < m->error) m = c;
+      m = c;
+      break;
     }
   } else {
     m = store_.bestForLearning(value, threshold_);

@@ -32,8 +32,11 @@ class Store {
   virtual uint32_t add(const descriptors::DescriptorValue& value) = 0;
   virtual size_t size() const = 0;
   /// Retrieval: the k best entries among [0, end), ascending error (ties:
-  /// lowest id). When `all` is given it receives every error computed on
-  /// the way, in id order (every entry for an exhaustive search).
+  /// lowest id). When `all` is given it receives distances for display (the
+  /// distance matrix), in id order: for dense templates the 8-bit scan's
+  /// error of every entry (within one 8-bit step per cell of the exact one,
+  /// and the same on both store paths), for feature sets the distances
+  /// computed on the way. Decisions use only the returned k best.
   virtual std::vector<Match> best(const descriptors::DescriptorValue& query, uint32_t end, size_t k,
                                   std::vector<Match>* all = nullptr) const = 0;
   /// Learning: the best stored template under the store's learning rules

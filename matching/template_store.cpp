@@ -18,6 +18,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBoundSlack = 0.01;
 constexpr uint32_t kScanChunk = 512;  // templates per kernel call with full overlap
 
+// The exact sums of |cur - tpl| over the central X - 2s columns, row by row,
+// at W neighbouring offsets of step 1 (tpl points at the first), into out.
+template <int W>
+void centralSums(const double* cur, const double* tpl, int X, int rows, int shift, double* out) {
+  double a[W] = {};
+  const int n = X - 2 * shift;
+  for (int y = 0; y < rows; ++y) {
+    const double* c = cur + y * X + shift;
+    const double* t = tpl + y * X;
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < W; ++k) a[k] += std::abs(c[j] - t[j + k]);
+  }
+  for (int k = 0; k < W; ++k) out[k] = a[k];
+}
+
 // Ranking of exact comparisons: the key, then the lowest id.
 template <class T>
 bool rankedBefore(const T& a, const T& b) {
@@ -44,7 +59,7 @@ TemplateStore::TemplateStore(int rows, int cols, const descriptors::ShiftedSad& 
     block_bytes_ = static_cast<size_t>(rows_) * cols_;
   }
   quant_scale_ = 255.0 / cmp_.value_max;
-  if (path_ == StorePath::kFast) bytes_.resize(kPadding, 0);
+  bytes_.resize(kPadding, 0);
 }
 
 // The cells in column-major order as bytes on the store's scale. `residual`
@@ -100,10 +115,8 @@ PreparedQuery TemplateStore::prepare(const descriptors::DenseDescriptor& d) cons
   for (double v : d.values) sum += v;
   q.mean = sum / static_cast<double>(d.values.size());
   q.values = d.values;
-  if (path_ == StorePath::kFast) {
-    q.bytes = quantise(d.values, true, &q.residual);
-    q.bytes.resize(q.bytes.size() + kPadding, 0);
-  }
+  q.bytes = quantise(d.values, true, &q.residual);
+  q.bytes.resize(q.bytes.size() + kPadding, 0);
   return q;
 }
 
@@ -111,16 +124,14 @@ uint32_t TemplateStore::add(const descriptors::DenseDescriptor& d) {
   const PreparedQuery q = prepare(d);  // checks the size, computes the mean
   means_.push_back(q.mean);
   values_.insert(values_.end(), d.values.begin(), d.values.end());
-  if (path_ == StorePath::kFast) {
-    // Column-major block (twice over for panoramic), then keep the padding last.
-    double residual = 0;
-    const std::vector<uint8_t> block = quantise(d.values, false, &residual);
-    residuals_.push_back(residual);
-    bytes_.resize(bytes_.size() - kPadding);
-    const int reps = cmp_.panoramic ? 2 : 1;
-    for (int r = 0; r < reps; ++r) bytes_.insert(bytes_.end(), block.begin(), block.end());
-    bytes_.resize(bytes_.size() + kPadding, 0);
-  }
+  // Column-major block (twice over for panoramic), then keep the padding last.
+  double residual = 0;
+  const std::vector<uint8_t> block = quantise(d.values, false, &residual);
+  residuals_.push_back(residual);
+  bytes_.resize(bytes_.size() - kPadding);
+  const int reps = cmp_.panoramic ? 2 : 1;
+  for (int r = 0; r < reps; ++r) bytes_.insert(bytes_.end(), block.begin(), block.end());
+  bytes_.resize(bytes_.size() + kPadding, 0);
   return static_cast<uint32_t>(means_.size() - 1);
 }
 
@@ -134,6 +145,24 @@ TemplateStore::Scored TemplateStore::scoreExact(const PreparedQuery& q, uint32_t
   const double* tpl = values_.data() + static_cast<size_t>(id) * rows_ * cols_;
   const int X = cols_;
   Scored best{id, kInf, 0};
+  if (cap == kInf && !cmp_.panoramic && !cmp_.full_overlap && cmp_.step == 1) {
+    // No early stop wanted (every error is asked for): eight or four
+    // neighbouring offsets at once, in registers. Each offset's sum takes
+    // the same terms in the same order as the loop below, so it is the same
+    // double.
+    double sums[8];
+    for (int oi = 0; oi < num_offsets_;) {
+      const int left = num_offsets_ - oi;
+      const int w = left >= 8 ? 8 : (left >= 4 ? 4 : 1);
+      if (w == 8) centralSums<8>(cur, tpl + oi, X, rows_, cmp_.shift, sums);
+      if (w == 4) centralSums<4>(cur, tpl + oi, X, rows_, cmp_.shift, sums);
+      if (w == 1) centralSums<1>(cur, tpl + oi, X, rows_, cmp_.shift, sums);
+      for (int k = 0; k < w; ++k)
+        if (sums[k] < best.key) best = {id, sums[k], oi + k};
+      oi += w;
+    }
+    return best;
+  }
   for (int oi = 0; oi < num_offsets_; ++oi) {
     const int o = oi * cmp_.step;
     double s = 0;
@@ -190,6 +219,7 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
   std::vector<int32_t> offsets(kScanChunk);
   std::vector<uint32_t> best_sum(kScanChunk);
   std::vector<int> best_cells(kScanChunk);
+  std::vector<int32_t> best_offset(kScanChunk);
   const size_t rows = static_cast<size_t>(rows_);
   for (uint32_t begin = 0; begin < end; begin += kScanChunk) {
     const uint32_t count = std::min(kScanChunk, end - begin);
@@ -212,6 +242,7 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
                              static_cast<uint64_t>(best_sum[i]) * bo.length) {
             best_sum[i] = sums[i];
             best_cells[i] = bo.length;
+            best_offset[i] = oi;
           }
         }
       }
@@ -220,7 +251,7 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
       b.num_offsets = num_offsets_;
       b.offset_bytes = cmp_.step * rows_;
       b.length = compared_cells_;
-      sadBest(kernel_, b, count, best_sum.data(), offsets.data());
+      sadBest(kernel_, b, count, best_sum.data(), best_offset.data());
       std::fill(best_cells.begin(), best_cells.end(), compared_cells_);
     }
     for (uint32_t i = 0; i < count; ++i) {
@@ -229,7 +260,8 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
       const double cells = cmp_.full_overlap ? 1.0 : best_cells[i];
       const double mean_bytes = static_cast<double>(best_sum[i]) / best_cells[i];
       const double margin = q.residual + residuals_[id] + kBoundSlack;
-      const Bound bound{id, cells * (mean_bytes - margin) / quant_scale_, cells * (mean_bytes + margin) / quant_scale_};
+      const Bound bound{id, cells * (mean_bytes - margin) / quant_scale_, cells * (mean_bytes + margin) / quant_scale_,
+                        cells * mean_bytes / quant_scale_, best_offset[i]};
       ++scanned;
       if (keep > 0) {
         if (bound.lo > cutoff) continue;
@@ -284,8 +316,16 @@ std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery
   return top;
 }
 
+std::vector<Match> TemplateStore::scanErrors(const PreparedQuery& q, uint32_t end) const {
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
+  std::vector<Bound> bounds;
+  scan(q, end, nullptr, 0, bounds);
+  std::vector<Match> out;
+  for (const Bound& b : bounds) out.push_back(toMatch({b.id, b.scan, b.offset}));
+  return out;
+}
+
 std::vector<TemplateStore::ErrorBound> TemplateStore::errorBounds(const PreparedQuery& q, uint32_t end) const {
-  if (path_ != StorePath::kFast) throwConfig("template store: error bounds exist on the fast path only");
   end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
   std::vector<Bound> bounds;
   scan(q, end, nullptr, 0, bounds);
@@ -331,19 +371,8 @@ uint32_t TemplateStore::add(const descriptors::DescriptorValue& value) {
 std::vector<Match> TemplateStore::best(const descriptors::DescriptorValue& query, uint32_t end,
                                        size_t k, std::vector<Match>* all) const {
   const PreparedQuery q = prepare(std::get<descriptors::DenseDescriptor>(query));
-  if (!all) return best(q, end, k);
-  // Every error is wanted: score them all exactly, then rank those.
-  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
-  std::vector<Scored> scored(end);
-  for (uint32_t id = 0; id < end; ++id) scored[id] = scoreExact(q, id, kInf);
-  all->clear();
-  for (const Scored& s : scored) all->push_back(toMatch(s));
-  const size_t n = std::min(k, scored.size());
-  std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(n), scored.end(),
-                    rankedBefore<Scored>);
-  std::vector<Match> out;
-  for (size_t i = 0; i < n; ++i) out.push_back(toMatch(scored[i]));
-  return out;
+  if (all) *all = scanErrors(q, end);
+  return best(q, end, k);
 }
 
 std::optional<Match> TemplateStore::bestForLearning(const descriptors::DescriptorValue& query,

@@ -17,9 +17,9 @@ namespace ratvision::matching {
 /// A query prepared once for comparisons against a store.
 struct PreparedQuery {
   std::vector<double> values;  // row-major cells
-  std::vector<uint8_t> bytes;  // fast path: all columns, column-major, 8-bit, padded
+  std::vector<uint8_t> bytes;  // all columns, column-major, 8-bit, padded (the scan's)
   double mean = 0.0;           // mean of all cells
-  double residual = 0.0;       // fast path: quantisation bound, byte units per compared cell
+  double residual = 0.0;       // quantisation bound, byte units per compared cell
 };
 
 /// How often the fast path had to re-score templates exactly.
@@ -81,12 +81,16 @@ class TemplateStore : public Store {
   int comparedCells() const { return compared_cells_; }
   /// Offsets compared per template.
   int numOffsets() const { return num_offsets_; }
-  /// Fast path: the 8-bit scan's bounds on the exact error of every
-  /// template [0, end): lo <= compare(q, id).error <= hi.
+  /// The 8-bit scan's bounds on the exact error of every template [0, end):
+  /// lo <= compare(q, id).error <= hi (either path; the fast path decides
+  /// with them).
   struct ErrorBound {
     double lo, hi;
   };
   std::vector<ErrorBound> errorBounds(const PreparedQuery& q, uint32_t end) const;
+  /// The 8-bit scan's error of every template [0, end), in id order: the
+  /// display distances (Store::best's `all`), the same on both paths.
+  std::vector<Match> scanErrors(const PreparedQuery& q, uint32_t end) const;
   /// Fast path: templates scanned and re-scored so far.
   FastPathStats stats() const { return {scanned_.n.load(), rescored_.n.load()}; }
 
@@ -99,6 +103,8 @@ class TemplateStore : public Store {
   struct Bound {     // the 8-bit scan's bound on a template's exact key
     uint32_t id;
     double lo, hi;
+    double scan;     // the 8-bit key itself
+    int offset;      // its offset index
   };
 
   std::vector<uint8_t> quantise(const std::vector<double>& values, bool as_query, double* residual) const;
@@ -116,10 +122,10 @@ class TemplateStore : public Store {
   int num_offsets_;
   int compared_cells_;
   double quant_scale_;          // byte value per unit of cell value
-  size_t block_bytes_;          // fast path: bytes per template block
+  size_t block_bytes_;          // bytes per 8-bit template block
   std::vector<double> values_;  // all templates, row-major, back to back
-  std::vector<uint8_t> bytes_;  // fast path: all templates, column-major (+32 padding)
-  std::vector<double> residuals_;  // fast path: per template, byte units per compared cell
+  std::vector<uint8_t> bytes_;  // all templates, 8-bit, column-major (+32 padding)
+  std::vector<double> residuals_;  // per template, byte units per compared cell
   std::vector<double> means_;
   // Const queries may run on several threads; copies of the store copy the counts.
   struct Counter {

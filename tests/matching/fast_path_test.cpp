@@ -156,6 +156,51 @@ TEST(FastPath, BoundsHoldTheExactErrorOfEveryTemplate) {
   }
 }
 
+TEST(FastPath, ScanErrorsAreTheSameOnBothPathsAndWithinTheBounds) {
+  // The display distances (Store::best's `all`) come from the 8-bit scan on
+  // both paths: equal to the bit, and inside the bounds of the exact error.
+  for (const Config& k : configs()) {
+    std::mt19937 rng(13);
+    const auto contents = storeContents(k, 60, rng);
+    TemplateStore exact(k.rows, k.cols, k.c, StorePath::kExact), fast(k.rows, k.cols, k.c, StorePath::kFast);
+    for (const auto& d : contents) {
+      exact.add(d);
+      fast.add(d);
+    }
+    const DenseDescriptor q = randomTemplate(k, rng, 0.5);
+    std::vector<Match> all_exact, all_fast;
+    exact.best(q, 60, 3, &all_exact);
+    fast.best(q, 60, 3, &all_fast);
+    ASSERT_EQ(all_exact.size(), 60u) << k.name;
+    ASSERT_EQ(all_fast.size(), 60u) << k.name;
+    const auto bounds = fast.errorBounds(fast.prepare(q), 60);
+    for (uint32_t id = 0; id < 60; ++id) {
+      expectSame(all_fast[id], all_exact[id], k.name + " id " + std::to_string(id));
+      EXPECT_EQ(all_fast[id].id, id);
+      EXPECT_LE(bounds[id].lo, all_fast[id].error) << k.name;
+      EXPECT_GE(bounds[id].hi, all_fast[id].error) << k.name;
+    }
+  }
+}
+
+TEST(FastPath, AllOffsetsAtOnceEqualsTheOffsetLoopToTheBit) {
+  // compare() scores every offset in one pass (no early stop); best() runs
+  // the per-offset loop with its early stop. Same sums, same doubles.
+  std::mt19937 rng(29);
+  for (int shift : {0, 1, 3, 5, 9}) {
+    const Config k{"central", 7, 40, sad(shift, 1, false)};
+    TemplateStore store(k.rows, k.cols, k.c, StorePath::kExact);
+    for (int i = 0; i < 25; ++i) store.add(randomTemplate(k, rng, 0.5));
+    for (int trial = 0; trial < 10; ++trial) {
+      const auto q = store.prepare(randomTemplate(k, rng, 0.5));
+      const Match b = store.best(q, 25, 1)[0];
+      const Match c = store.compare(q, b.id);
+      EXPECT_EQ(c.error, b.error) << "shift " << shift;
+      EXPECT_EQ(c.shift, b.shift) << "shift " << shift;
+    }
+  }
+}
+
 TEST(FastPath, RescoresOnlyTemplatesTheBoundCannotRuleOut) {
   // 2,000 templates far from the query (mean 0.2 away) and one near copy:
   // the best and its few rivals are re-scored, not the store.
@@ -190,11 +235,20 @@ TEST(FastPath, ValuesThatAreNotFiniteGiveTheExactAnswer) {
     exact.add(d);
     fast.add(d);
   }
-  for (size_t qi : {size_t{0}, size_t{3}, size_t{7}}) {
-    const auto want = exact.best(exact.prepare(contents[qi]), 20, 20);
-    const auto got = fast.best(fast.prepare(contents[qi]), 20, 20);
-    ASSERT_EQ(got.size(), want.size());
-    for (size_t i = 0; i < got.size(); ++i) expectSame(got[i], want[i], "query " + std::to_string(qi));
+  // A query with a NaN cell has an infinite error against every template:
+  // the exact ranking is then by id, which only re-scoring everything finds.
+  // (Queries near the last cluster: ids 12-17 are then the 8-bit nearest.)
+  DenseDescriptor nan_query = contents[13];
+  nan_query.values[4] = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<DenseDescriptor> queries = {contents[0], contents[3], contents[7], nan_query};
+  for (size_t qi = 0; qi < queries.size(); ++qi) {
+    for (size_t top : {size_t{3}, size_t{20}}) {
+      const auto want = exact.best(exact.prepare(queries[qi]), 20, top);
+      const auto got = fast.best(fast.prepare(queries[qi]), 20, top);
+      ASSERT_EQ(got.size(), want.size());
+      for (size_t i = 0; i < got.size(); ++i)
+        expectSame(got[i], want[i], "query " + std::to_string(qi) + " k " + std::to_string(top));
+    }
   }
 }
 
