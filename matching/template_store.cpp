@@ -287,8 +287,15 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
 // those the scan cannot rule out, lowest bound first, and stops once a
 // bound exceeds the k-th best exact key.
 std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery& q, uint32_t end, size_t k,
-                                                             const std::function<bool(uint32_t)>& skip) const {
+                                                             const std::function<bool(uint32_t)>& skip,
+                                                             std::vector<Match>* scan_errors) const {
   std::vector<Scored> top;  // ranked, at most k
+  std::vector<Bound> bounds;
+  if (scan_errors) {  // every template's scan is wanted too: one scan serves both
+    scan(q, end, skip, 0, bounds);
+    scan_errors->clear();
+    for (const Bound& b : bounds) scan_errors->push_back(toMatch({b.id, b.scan, b.offset}));
+  }
   if (k == 0) return top;
   auto offer = [&](uint32_t id) {
     const double cap = top.size() == k ? top.back().key : kInf;
@@ -302,8 +309,7 @@ std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery
       if (!skip || !skip(id)) offer(id);
     return top;
   }
-  std::vector<Bound> bounds;
-  scan(q, end, skip, k, bounds);
+  if (!scan_errors) scan(q, end, skip, k, bounds);
   std::sort(bounds.begin(), bounds.end(),
             [](const Bound& a, const Bound& b) { return a.lo < b.lo || (a.lo == b.lo && a.id < b.id); });
   uint64_t scored = 0;
@@ -318,10 +324,8 @@ std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery
 
 std::vector<Match> TemplateStore::scanErrors(const PreparedQuery& q, uint32_t end) const {
   end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
-  std::vector<Bound> bounds;
-  scan(q, end, nullptr, 0, bounds);
   std::vector<Match> out;
-  for (const Bound& b : bounds) out.push_back(toMatch({b.id, b.scan, b.offset}));
+  bestScored(q, end, 0, nullptr, &out);
   return out;
 }
 
@@ -371,8 +375,10 @@ uint32_t TemplateStore::add(const descriptors::DescriptorValue& value) {
 std::vector<Match> TemplateStore::best(const descriptors::DescriptorValue& query, uint32_t end,
                                        size_t k, std::vector<Match>* all) const {
   const PreparedQuery q = prepare(std::get<descriptors::DenseDescriptor>(query));
-  if (all) *all = scanErrors(q, end);
-  return best(q, end, k);
+  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
+  std::vector<Match> out;
+  for (const Scored& s : bestScored(q, end, k, nullptr, all)) out.push_back(toMatch(s));
+  return out;
 }
 
 std::optional<Match> TemplateStore::bestForLearning(const descriptors::DescriptorValue& query,

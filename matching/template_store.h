@@ -113,7 +113,8 @@ class TemplateStore : public Store {
   void scan(const PreparedQuery& q, uint32_t end, const std::function<bool(uint32_t)>& skip, size_t keep,
             std::vector<Bound>& out) const;
   std::vector<Scored> bestScored(const PreparedQuery& q, uint32_t end, size_t k,
-                                 const std::function<bool(uint32_t)>& skip) const;
+                                 const std::function<bool(uint32_t)>& skip,
+                                 std::vector<Match>* scan_errors = nullptr) const;
 
   int rows_, cols_;
   descriptors::ShiftedSad cmp_;
