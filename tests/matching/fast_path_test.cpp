@@ -13,6 +13,7 @@
 
 #include "matching/local_view.h"
 #include "matching/template_store.h"
+#include "tests/matching/comparisons.h"
 
 namespace ratvision::matching {
 namespace {
@@ -25,14 +26,7 @@ struct Config {
   ShiftedSad c;
 };
 
-ShiftedSad sad(int shift, int step, bool panoramic, double value_max = 1.0) {
-  ShiftedSad c;
-  c.shift = shift;
-  c.step = step;
-  c.panoramic = panoramic;
-  c.value_max = value_max;
-  return c;
-}
+using testing::sad;
 
 std::vector<Config> configs() {
   ShiftedSad full = sad(3, 1, false);

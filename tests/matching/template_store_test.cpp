@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "matching/template_store.h"
+#include "tests/matching/comparisons.h"
 
 namespace ratvision::matching {
 namespace {
@@ -24,14 +25,7 @@ constexpr StorePath kPaths[] = {StorePath::kExact, StorePath::kFast};
 constexpr double kByteMax = 255.0 / 256.0;
 constexpr double b256(int k) { return k / 256.0; }
 
-ShiftedSad sad(int shift, int step, bool panoramic, double value_max = 1.0) {
-  ShiftedSad c;
-  c.shift = shift;
-  c.step = step;
-  c.panoramic = panoramic;
-  c.value_max = value_max;
-  return c;
-}
+using testing::sad;
 
 DenseDescriptor randomDescriptor(int rows, int cols, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
