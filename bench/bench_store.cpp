@@ -14,10 +14,17 @@
 //
 // Also Nordland (../shared/data, when present): 1200 summer frames as the
 // store, winter frames as queries, the default intensity profile (60 x 10).
+//
+// kernel/<name>/<offset bytes>: one SIMD kernel alone on 50k random byte
+// blocks, 11 offsets x 512 bytes each, offsets 10 bytes apart (as a
+// 10-row template; most 64-byte loads cross a cache line) or 64 apart
+// (every load aligned, blocks 64-byte aligned).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <cstdint>
 #include <memory>
+#include <random>
 
 #include <opencv2/core/utility.hpp>
 
@@ -32,6 +39,7 @@ using namespace ratvision;
 using descriptors::DenseDescriptor;
 
 constexpr size_t kMaxTemplates = 100000;
+
 constexpr size_t kQueries = 32;
 
 struct Corpus {
@@ -136,7 +144,38 @@ void run(benchmark::State& state, const Corpus* corpus, std::optional<matching::
   }
 }
 
+void kernelOnly(benchmark::State& state, matching::SadKernel kernel) {
+  if (!matching::cpuSupports(kernel)) {
+    state.SkipWithError("this CPU has no such kernel");
+    return;
+  }
+  const size_t n = 50000;
+  const int offset_bytes = static_cast<int>(state.range(0));
+  const size_t stride = (512 + 10 * static_cast<size_t>(offset_bytes) + 64 + 63) / 64 * 64;
+  std::vector<uint8_t> buffer(n * stride + 128 + 64), query(1024);
+  std::mt19937 rng(1);
+  for (auto& b : buffer) b = static_cast<uint8_t>(rng());
+  for (auto& b : query) b = static_cast<uint8_t>(rng());
+  // The first block 64-byte aligned (stride is a multiple of 64).
+  const uint8_t* templates = buffer.data() + (64 - reinterpret_cast<uintptr_t>(buffer.data()) % 64) % 64;
+  std::vector<uint32_t> sums(n);
+  std::vector<int32_t> offsets(n);
+  const matching::SadBatch batch{query.data(), templates, stride, 11, offset_bytes, 512};
+  for (auto _ : state) {
+    matching::sadBest(kernel, batch, n, sums.data(), offsets.data());
+    benchmark::DoNotOptimize(sums.data());
+  }
+  state.counters["cells_per_s"] = benchmark::Counter(static_cast<double>(n) * 11 * 512,
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void registerAll() {
+  for (auto [name, kernel] : {std::pair{"avx2", matching::SadKernel::kAvx2},
+                              std::pair{"avx512", matching::SadKernel::kAvx512}}) {
+    benchmark::RegisterBenchmark((std::string("kernel/") + name).c_str(),
+                                 [kernel](benchmark::State& s) { kernelOnly(s, kernel); })
+        ->Arg(10)->Arg(64)->Unit(benchmark::kMillisecond);
+  }
   using matching::SadKernel;
   const std::vector<std::pair<std::string, std::optional<SadKernel>>> paths = {
       {"exact", std::nullopt}, {"portable", SadKernel::kPortable}, {"avx2", SadKernel::kAvx2},
