@@ -322,13 +322,6 @@ std::vector<TemplateStore::Scored> TemplateStore::bestScored(const PreparedQuery
   return top;
 }
 
-std::vector<Match> TemplateStore::scanErrors(const PreparedQuery& q, uint32_t end) const {
-  end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
-  std::vector<Match> out;
-  bestScored(q, end, 0, nullptr, &out);
-  return out;
-}
-
 std::vector<TemplateStore::ErrorBound> TemplateStore::errorBounds(const PreparedQuery& q, uint32_t end) const {
   end = std::min<uint32_t>(end, static_cast<uint32_t>(size()));
   std::vector<Bound> bounds;

@@ -88,9 +88,6 @@ class TemplateStore : public Store {
     double lo, hi;
   };
   std::vector<ErrorBound> errorBounds(const PreparedQuery& q, uint32_t end) const;
-  /// The 8-bit scan's error of every template [0, end), in id order: the
-  /// display distances (Store::best's `all`), the same on both paths.
-  std::vector<Match> scanErrors(const PreparedQuery& q, uint32_t end) const;
   /// Fast path: templates scanned and re-scored so far.
   FastPathStats stats() const { return {scanned_.n.load(), rescored_.n.load()}; }
 
