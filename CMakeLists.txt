@@ -31,6 +31,8 @@ add_subdirectory(common)
 add_subdirectory(datasets)
 add_subdirectory(descriptors)
 add_subdirectory(matching)
+add_subdirectory(odometry)
+add_subdirectory(slam)
 add_subdirectory(eval)
 add_subdirectory(apps)
 

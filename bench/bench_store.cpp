@@ -15,10 +15,10 @@
 // Also Nordland (../shared/data, when present): 1200 summer frames as the
 // store, winter frames as queries, the default intensity profile (60 x 10).
 //
-// kernel/<name>/<offset bytes>: one SIMD kernel alone on 50k random byte
-// blocks, 11 offsets x 512 bytes each, offsets 10 bytes apart (as a
-// 10-row template; most 64-byte loads cross a cache line) or 64 apart
-// (every load aligned, blocks 64-byte aligned).
+// kernel/<name>/<templates>: one SIMD kernel alone on random byte blocks of
+// the St Lucia geometry (600 bytes, 11 offsets 10 bytes apart, 500 compared
+// bytes); 1k blocks (0.6 MB) stay in the L2 cache, 10k (6 MB) in L3, 100k
+// (60 MB) come from memory. bytes_per_s is the block bytes read per second.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -149,32 +149,52 @@ void kernelOnly(benchmark::State& state, matching::SadKernel kernel) {
     state.SkipWithError("this CPU has no such kernel");
     return;
   }
-  const size_t n = 50000;
-  const int offset_bytes = static_cast<int>(state.range(0));
-  const size_t stride = (512 + 10 * static_cast<size_t>(offset_bytes) + 64 + 63) / 64 * 64;
-  std::vector<uint8_t> buffer(n * stride + 128 + 64), query(1024);
+  // The St Lucia store's geometry: 10 x 60 blocks, 11 offsets one column
+  // (10 bytes) apart, 500 compared bytes.
+  const size_t n = static_cast<size_t>(state.range(0));
+  const size_t stride = 600;
+  const int offsets = 11, offset_bytes = 10, length = 500;
+  std::vector<uint8_t> templates(n * stride + 64), query(length + 64);
   std::mt19937 rng(1);
-  for (auto& b : buffer) b = static_cast<uint8_t>(rng());
+  for (auto& b : templates) b = static_cast<uint8_t>(rng());
   for (auto& b : query) b = static_cast<uint8_t>(rng());
-  // The first block 64-byte aligned (stride is a multiple of 64).
-  const uint8_t* templates = buffer.data() + (64 - reinterpret_cast<uintptr_t>(buffer.data()) % 64) % 64;
   std::vector<uint32_t> sums(n);
-  std::vector<int32_t> offsets(n);
-  const matching::SadBatch batch{query.data(), templates, stride, 11, offset_bytes, 512};
+  std::vector<int32_t> best(n);
+  const matching::SadBatch batch{query.data(), templates.data(), stride, offsets, offset_bytes, length};
   for (auto _ : state) {
-    matching::sadBest(kernel, batch, n, sums.data(), offsets.data());
+    matching::sadBest(kernel, batch, n, sums.data(), best.data());
     benchmark::DoNotOptimize(sums.data());
   }
-  state.counters["cells_per_s"] = benchmark::Counter(static_cast<double>(n) * 11 * 512,
+  state.counters["cells_per_s"] = benchmark::Counter(static_cast<double>(n) * offsets * length,
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes_per_s"] = benchmark::Counter(static_cast<double>(n) * stride,
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The same blocks only read (summed as 64-bit words): how fast this core
+// draws them from the cache or from memory when it does nothing else.
+void readOnly(benchmark::State& state) {
+  const size_t n = static_cast<size_t>(state.range(0));
+  std::vector<uint64_t> words(n * 75);  // 600 bytes a block; n * 75 is a multiple of 8 for the n used
+  std::mt19937_64 rng(1);
+  for (auto& w : words) w = rng();
+  for (auto _ : state) {
+    uint64_t sum[8] = {};  // eight chains, so that the adds keep up with the loads
+    for (size_t i = 0; i < words.size(); i += 8)
+      for (size_t k = 0; k < 8; ++k) sum[k] += words[i + k];
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["bytes_per_s"] = benchmark::Counter(static_cast<double>(n) * 600,
                                                      benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void registerAll() {
+  benchmark::RegisterBenchmark("kernel/read", readOnly)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
   for (auto [name, kernel] : {std::pair{"avx2", matching::SadKernel::kAvx2},
                               std::pair{"avx512", matching::SadKernel::kAvx512}}) {
     benchmark::RegisterBenchmark((std::string("kernel/") + name).c_str(),
                                  [kernel](benchmark::State& s) { kernelOnly(s, kernel); })
-        ->Arg(10)->Arg(64)->Unit(benchmark::kMillisecond);
+        ->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
   }
   using matching::SadKernel;
   const std::vector<std::pair<std::string, std::optional<SadKernel>>> paths = {

@@ -59,6 +59,9 @@ SadKernel fastestSadKernel() { return supportedSadKernels().back(); }
 void sadBest(SadKernel kernel, const SadBatch& batch, size_t count, uint32_t* best_sum,
              int32_t* best_offset) {
   if (!cpuSupports(kernel)) throw std::logic_error("SAD kernel '" + toString(kernel) + "' is not supported by this CPU");
+  if (batch.num_offsets < 1 || batch.num_offsets > kMaxSadOffsets)
+    throw std::logic_error("SAD batch with " + std::to_string(batch.num_offsets) + " offsets (1 to " +
+                           std::to_string(kMaxSadOffsets) + " allowed)");
   switch (kernel) {
     case SadKernel::kPortable: return sadBestPortable(batch, count, best_sum, best_offset);
     case SadKernel::kAvx2: return sadBestAvx2(batch, count, best_sum, best_offset);

@@ -22,6 +22,11 @@ struct SadBatch {
   int length = 0;                      // compared bytes per offset
 };
 
+/// Offsets per batch are at most 2^kOffsetKeyBits (the AVX-512 kernel packs
+/// the offset into the low bits of a 64-bit key); sadBest checks it.
+constexpr int kOffsetKeyBits = 16;
+constexpr int kMaxSadOffsets = 1 << kOffsetKeyBits;
+
 /// The implementations of one contract: for templates [0, count), the lowest
 /// SAD over offsets (ties: lowest offset) into best_sum, and its offset index
 /// into best_offset. `kPortable` is plain C++; the AVX2 kernel reads up to 31
@@ -39,7 +44,8 @@ std::vector<SadKernel> supportedSadKernels();
 /// The fastest kernel this CPU runs.
 SadKernel fastestSadKernel();
 
-/// Runs a kernel; throws an internal error when the CPU lacks it.
+/// Runs a kernel; throws an internal error when the CPU lacks it or the
+/// batch has no offsets or more than kMaxSadOffsets.
 void sadBest(SadKernel kernel, const SadBatch& batch, size_t count, uint32_t* best_sum,
              int32_t* best_offset);
 

@@ -74,7 +74,7 @@ TEST(SadKernels, BothAgreeWithAPlainLoopOnAnyLength) {
   // not count (the AVX2 and AVX-512 tail masks).
   std::mt19937 rng(9);
   for (int length : {1, 7, 31, 32, 33, 63, 64, 65, 100, 127, 128, 129, 500, 600}) {
-    for (int offsets : {1, 3, 4, 5, 8, 11}) {
+    for (int offsets : {1, 3, 4, 5, 8, 11, 51}) {
       const int offset_bytes = 10;
       const size_t stride = static_cast<size_t>(length + offsets * offset_bytes);
       const size_t count = 17;
@@ -107,6 +107,42 @@ TEST(SadKernels, TiesKeepTheLowestOffset) {
     kernel(b, 1, &sum, &off);
     EXPECT_EQ(sum, 80u) << name;  // 40 * |9 - 7|
     EXPECT_EQ(off, 0) << name;
+  }
+}
+
+TEST(SadKernels, TheLastOfTheMostOffsetsCanWin) {
+  // kMaxSadOffsets offsets one byte apart over a one-byte run: every byte of
+  // the template is 255 but the last, which equals the query, so the last
+  // offset (65535, all 16 key bits set) wins with sum 0; with the last byte
+  // 255 as well, all tie and offset 0 wins with sum 255 - 3.
+  std::vector<uint8_t> query(1 + 64, 3);
+  std::vector<uint8_t> tmpl(kMaxSadOffsets + 64, 255);
+  tmpl[kMaxSadOffsets - 1] = 3;
+  SadBatch b{query.data(), tmpl.data(), 0, kMaxSadOffsets, 1, 1};
+  for (auto [name, kernel] : kernels()) {
+    uint32_t sum = 1;
+    int32_t off = -1;
+    kernel(b, 1, &sum, &off);
+    EXPECT_EQ(sum, 0u) << name;
+    EXPECT_EQ(off, kMaxSadOffsets - 1) << name;
+  }
+  tmpl[kMaxSadOffsets - 1] = 255;
+  for (auto [name, kernel] : kernels()) {
+    uint32_t sum = 1;
+    int32_t off = -1;
+    kernel(b, 1, &sum, &off);
+    EXPECT_EQ(sum, 252u) << name;
+    EXPECT_EQ(off, 0) << name;
+  }
+}
+
+TEST(SadKernels, RefuseBatchesWithoutOffsetsOrWithTooMany) {
+  const std::vector<uint8_t> bytes(kMaxSadOffsets + 128, 0);
+  for (int offsets : {0, kMaxSadOffsets + 1}) {
+    SadBatch b{bytes.data(), bytes.data(), 0, offsets, 1, 1};
+    uint32_t s = 0;
+    int32_t o = 0;
+    EXPECT_THROW(sadBest(SadKernel::kPortable, b, 1, &s, &o), std::logic_error) << offsets;
   }
 }
 

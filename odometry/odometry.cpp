@@ -1,0 +1,1 @@
+#include "odometry/odometry.h"

@@ -1,0 +1,1 @@
+// The experience map (issue 9); being written.
