@@ -1,0 +1,204 @@
+// The experience map on a scripted back end: hand-computed positions, links
+// and relaxation; the association rules at their boundaries.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "common/error.h"
+#include "slam/experience_map.h"
+
+namespace ratvision::slam {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A back end whose pose the test sets; distance is Euclidean in x, y.
+class ScriptedBackend final : public Backend {
+ public:
+  Pose2 at;
+  std::string name() const override { return "scripted"; }
+  void step(const FrameInput&) override {}
+  Pose2 pose() const override { return at; }
+  double distance(const Pose2& a, const Pose2& b) const override { return std::hypot(a.x - b.x, a.y - b.y); }
+  cv::Mat1b image() const override { return {}; }
+  Json resolvedOptions() const override { return Json::object(); }
+};
+
+FrameInput frame(uint32_t f, uint32_t tmpl, double vtrans = 0.0, double vrot = 0.0, double dt = 1.0) {
+  FrameInput in;
+  in.frame = f;
+  in.template_id = tmpl;
+  in.odo = {vtrans, vrot};
+  in.dt = dt;
+  return in;
+}
+
+ExperienceMapOptions noRelaxation() {
+  ExperienceMapOptions o;
+  o.exp_loops = 0;
+  return o;
+}
+
+TEST(ExperienceMap, NewViewsMakeExperiencesAlongTheOdometry) {
+  // Initial heading 90 degrees: driving 1 m/s for 1 s goes up the y axis;
+  // then a quarter turn left (to 180 degrees) and 2 m along -x.
+  ExperienceMap map(noRelaxation(), 10);
+  ScriptedBackend be;
+  EXPECT_EQ(map.step(frame(0, 0), be).action, MapAction::kCreate);
+  be.at = {5, 0, 0};
+  EXPECT_EQ(map.step(frame(1, 1, 1.0), be).action, MapAction::kCreate);
+  be.at = {10, 0, 0};
+  const MapStep s = map.step(frame(2, 2, 2.0, kPi / 2), be);
+  ASSERT_EQ(map.experiences().size(), 3u);
+  const auto& e = map.experiences();
+  EXPECT_NEAR(e[0].map.x, 0.0, 1e-12);
+  EXPECT_NEAR(e[0].map.y, 0.0, 1e-12);
+  EXPECT_NEAR(e[0].map.theta, kPi / 2, 1e-12);
+  EXPECT_NEAR(e[1].map.x, 0.0, 1e-12);
+  EXPECT_NEAR(e[1].map.y, 1.0, 1e-12);
+  EXPECT_NEAR(e[2].map.x, -2.0, 1e-12);
+  EXPECT_NEAR(e[2].map.y, 1.0, 1e-12);
+  EXPECT_NEAR(std::abs(e[2].map.theta), kPi, 1e-12);
+  EXPECT_EQ(e[2].frame, 2u);
+  EXPECT_EQ(e[2].template_id, 2u);
+  EXPECT_EQ(e[2].backend_pose.x, 10.0);
+  ASSERT_EQ(map.links().size(), 2u);
+  const Link& l = map.links()[1];  // 1 -> 2: 2 m, travelling 90 degrees left of e1's heading, facing +90
+  EXPECT_EQ(l.from, 1u);
+  EXPECT_EQ(l.to, 2u);
+  EXPECT_NEAR(l.d, 2.0, 1e-12);
+  EXPECT_NEAR(l.heading, kPi / 2, 1e-12);
+  EXPECT_NEAR(l.facing, kPi / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(l.delta_time_s, 1.0);
+  EXPECT_FALSE(l.loop_closure);
+  EXPECT_EQ(s.experience, 2);
+}
+
+TEST(ExperienceMap, ReturningToAViewLinksBackAndRelaxationMovesBothEnds) {
+  // Heading 0: e0 at x = 0, e1 at 1, e2 at 2; a metre later, at e0's
+  // back-end pose with e0's view: link 2 -> 0 of 1 m. One relaxation pass
+  // at 0.5, experiences in id order: 0 -> 1 and 1 -> 2 agree; 2 -> 0 places
+  // e0 at x = 3, so e2 moves by (0 - 3) * 0.5 to 0.5 and e0 by the
+  // opposite to 1.5.
+  ExperienceMapOptions o;
+  o.exp_initial_em_deg = 0.0;
+  o.exp_loops = 1;
+  ExperienceMap map(o, 2);
+  ScriptedBackend be;
+  map.step(frame(0, 0), be);
+  be.at = {3, 0, 0};
+  map.step(frame(1, 1, 1.0), be);
+  be.at = {6, 0, 0};
+  map.step(frame(2, 2, 1.0), be);
+  be.at = {0.5, 0, 0};
+  const MapStep s = map.step(frame(3, 0, 1.0), be);
+  EXPECT_EQ(s.action, MapAction::kLink);
+  EXPECT_EQ(s.experience, 0);
+  EXPECT_TRUE(s.loop_closure);  // 3 - 0 > gap 2
+  ASSERT_EQ(map.links().size(), 3u);
+  EXPECT_TRUE(map.links()[2].loop_closure);
+  EXPECT_EQ(map.links()[2].from, 2u);
+  EXPECT_NEAR(map.links()[2].d, 1.0, 1e-12);
+  EXPECT_NEAR(map.experiences()[0].map.x, 1.5, 1e-12);
+  EXPECT_NEAR(map.experiences()[1].map.x, 1.0, 1e-12);
+  EXPECT_NEAR(map.experiences()[2].map.x, 0.5, 1e-12);
+  EXPECT_NEAR(s.map_pose.x, 1.5, 1e-12);  // at e0, nothing travelled since
+}
+
+TEST(ExperienceMap, ALinkIsALoopClosureOnlyBeyondTheGap) {
+  for (size_t gap : {1u, 2u}) {
+    ExperienceMap map(noRelaxation(), gap);
+    ScriptedBackend be;
+    map.step(frame(0, 0), be);
+    be.at = {3, 0, 0};
+    map.step(frame(1, 1), be);
+    be.at = {0, 0, 0};
+    const MapStep s = map.step(frame(2, 0), be);
+    EXPECT_EQ(s.action, MapAction::kLink);
+    EXPECT_EQ(s.loop_closure, gap == 1) << gap;  // 2 - 0 > gap
+  }
+}
+
+TEST(ExperienceMap, NoLinkIsMadeTwiceInEitherDirection) {
+  // 0 -> 1 exists, so going back 1 -> 0 and forth again adds no link (as
+  // OpenRatSLAM's on_create_link), but the map still moves between them.
+  ExperienceMap map(noRelaxation(), 0);
+  ScriptedBackend be;
+  map.step(frame(0, 0), be);
+  be.at = {3, 0, 0};
+  map.step(frame(1, 1), be);
+  for (uint32_t f = 2; f < 6; ++f) {
+    be.at = {f % 2 ? 3.0 : 0.0, 0, 0};
+    const MapStep s = map.step(frame(f, f % 2), be);
+    EXPECT_EQ(s.action, MapAction::kLink) << f;
+    EXPECT_EQ(s.experience, f % 2) << f;
+  }
+  EXPECT_EQ(map.links().size(), 1u);
+  EXPECT_EQ(map.experiences().size(), 2u);
+}
+
+TEST(ExperienceMap, ThresholdsAreStrictAsInOpenRatSlam) {
+  // Same view: a new experience only beyond the threshold (distance 1 =
+  // threshold stays). Another experience of the view matches only below
+  // the threshold (exactly 1 makes a new experience).
+  ExperienceMap map(noRelaxation(), 0);
+  ScriptedBackend be;
+  map.step(frame(0, 0), be);
+  be.at = {1.0, 0, 0};
+  EXPECT_EQ(map.step(frame(1, 0), be).action, MapAction::kNone);
+  be.at = {1.5, 0, 0};
+  EXPECT_EQ(map.step(frame(2, 0), be).action, MapAction::kCreate);  // 1.5 > 1 from e0; e0 itself is 1.5 away
+  ASSERT_EQ(map.experiences().size(), 2u);
+  be.at = {5, 0, 0};
+  map.step(frame(3, 1), be);  // e2
+  be.at = {0.5, 0, 0};        // exactly 1 from e1 (1.5), 0.5 from e0
+  const MapStep s = map.step(frame(4, 0), be);
+  EXPECT_EQ(s.action, MapAction::kLink);
+  EXPECT_EQ(s.experience, 0);  // the closer of the two
+  be.at = {5, 0, 0};
+  map.step(frame(5, 1), be);    // back to e2
+  be.at = {2.5, 0, 0};          // exactly 1 from e1, 2.5 from e0
+  EXPECT_EQ(map.step(frame(6, 0), be).action, MapAction::kCreate);
+}
+
+TEST(ExperienceMap, BlankFramesOnlyIntegrateOdometry) {
+  ExperienceMapOptions o = noRelaxation();
+  o.exp_initial_em_deg = 0.0;
+  ExperienceMap map(o, 0);
+  ScriptedBackend be;
+  map.step(frame(0, 0), be);
+  be.at = {9, 9, 0};
+  const MapStep s = map.step(frame(1, matching::kBlankTemplate, 2.0), be);
+  EXPECT_EQ(s.action, MapAction::kNone);
+  EXPECT_EQ(map.experiences().size(), 1u);
+  EXPECT_NEAR(s.map_pose.x, 2.0, 1e-12);
+  map.step(frame(2, 1, 1.0), be);
+  EXPECT_NEAR(map.experiences()[1].map.x, 3.0, 1e-12);
+}
+
+TEST(ExperienceMap, OptionsAreChecked) {
+  ExperienceMapOptions o;
+  for (double c : {0.0, -0.5, 1.5, std::nan("")}) {
+    o.exp_correction = c;
+    EXPECT_THROW(o.check("x"), Error) << c;
+  }
+  o.exp_correction = 1.0;
+  EXPECT_NO_THROW(o.check("x"));
+  o.exp_delta_pc_threshold = 0.0;
+  EXPECT_THROW(o.check("x"), Error);
+  o.exp_delta_pc_threshold = 1.0;
+  o.exp_loops = -1;
+  EXPECT_THROW(o.check("x"), Error);
+}
+
+TEST(ExperienceMap, AnglesWrapToMinusPiExclusivePiInclusive) {
+  EXPECT_DOUBLE_EQ(wrapAngle(kPi), kPi);
+  EXPECT_DOUBLE_EQ(wrapAngle(-kPi), kPi);
+  EXPECT_NEAR(wrapAngle(3 * kPi / 2), -kPi / 2, 1e-15);
+  EXPECT_NEAR(angleDelta(kPi - 0.1, -kPi + 0.1), 0.2, 1e-12);
+  EXPECT_NEAR(angleDelta(-kPi + 0.1, kPi - 0.1), -0.2, 1e-12);
+}
+
+}  // namespace
+}  // namespace ratvision::slam
