@@ -10,6 +10,7 @@
 
 #include "apps/commands.h"
 #include "apps/console.h"
+#include "apps/data_options.h"
 #include "apps/progress.h"
 #include "common/error.h"
 #include "common/file_io.h"
@@ -36,8 +37,6 @@ eval::DescriptorSpec specOf(const descriptors::Preset& p) {
   return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where};
 }
 
-double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
-
 Json softwareJson() {
   return {{"ratvision", RATVISION_VERSION},
           {"opencv", CV_VERSION},
@@ -53,25 +52,11 @@ Json softwareJson() {
 void addBenchCommand(CLI::App& app, BenchArgs& a) {
   CLI::App* c = app.add_subcommand(
       "bench", "Loop-closure benchmark: every descriptor, retrieval and learning mode, a run folder");
-  c->add_option("--ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
-  c->add_option("--query", a.query, "Query traversal: image folder, matched against all references");
-  c->add_option("--images", a.images, "One sequence: image folder, each frame matched against its past");
-  c->add_option("--video", a.video, "One sequence from a video file");
-  c->add_option("--gt", a.gt, "Ground-truth match list CSV query,ref[,hard] (0-based)");
-  c->add_option("--gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
-  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
-      ->check(positiveNumber(1e6));
-  c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
-      ->capture_default_str()
-      ->check(headingDegrees());
+  addDataOptions(c, a.data, true);
   c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
   c->add_flag("--all-presets", a.all_presets,
               "Run every descriptor's defaults and every preset that fits the images");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
-  c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
-  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
-      ->capture_default_str()
-      ->check(integerIn(0, kMaxFrames));
   c->add_option("--k", a.top_k, "Matches kept per query")->capture_default_str()->check(integerIn(1, 1000));
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
@@ -79,9 +64,6 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_option("--threads", a.threads, "Retrieval/learning tasks run in parallel (0 = one per core)")
       ->capture_default_str()
       ->check(integerIn(0, 256));
-  c->add_option("--max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
-      ->capture_default_str()
-      ->check(integerIn(1, kMaxPixelsLimit));
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
   c->add_flag("--force", a.force, "Replace an earlier RatVision run folder");
   c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
@@ -89,19 +71,7 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
 }
 
 int runBench(const BenchArgs& a, const std::string& command_line) {
-  const bool two = !a.ref.empty() || !a.query.empty();
-  const bool one = !a.images.empty() || !a.video.empty();
-  if (two && (a.ref.empty() || a.query.empty())) throwConfig("--ref and --query go together");
-  if (two && one) throwConfig("give either --ref/--query or --images/--video, not both");
-  if (!a.images.empty() && !a.video.empty()) throwConfig("give --images or --video, not both");
-  const bool synthetic = !two && !one;
-  if (!synthetic && a.gt.empty() && a.gt_positions.empty())
-    throwConfig("real data needs ground truth: --gt FILE or --gt-positions FILE");
-  if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
-  if (two && !a.gt_positions.empty()) throwConfig("--gt-positions works for one sequence; use --gt for two traversals");
-  if (synthetic && (!a.gt.empty() || !a.gt_positions.empty()))
-    throwConfig("--gt needs data: --ref/--query, --images or --video");
-  if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
+  const datasets::SynthOptions so = checkDataArgs(a.data);
 
   // Configuration errors first: named presets and config files are read
   // and their options checked before anything is made or loaded.
@@ -110,65 +80,16 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
   if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
   for (const auto& spec : specs) descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
-  datasets::SynthOptions so;
-  if (!a.synth_config.empty()) {
-    so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
-  }
 
   // Then the output folder: a location that cannot be written fails now,
   // not after the benchmark.
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench")
                                    : OutputFolder(a.out, a.force, "bench");
 
-  // The data and its ground truth.
-  std::unique_ptr<datasets::Sequence> ref, query;
-  datasets::GroundTruth gt;
-  Json dataset;
-  if (synthetic) {
-    datasets::SyntheticWorld world(so);
-    const double radius = a.gt_radius < 0 ? 0.5 : a.gt_radius;
-    gt = datasets::revisitsFromPoses(world.poses(), radius, a.min_gap, headingTolerance(a.gt_heading_deg));
-    ref = datasets::openSynthetic(std::move(world));
-    dataset = {{"posing", "one_sequence"},
-               {"source", "synthetic"},
-               {"synthetic", optionsToJson(so)},
-               {"ground_truth", {{"from", "poses"}, {"radius_m", radius}, {"heading_deg", a.gt_heading_deg}}}};
-  } else if (two) {
-    ref = datasets::openImageFolder(a.ref, a.max_pixels);
-    query = datasets::openImageFolder(a.query, a.max_pixels);
-    gt = datasets::loadMatchList(a.gt, query->size(), ref->size());
-    dataset = {{"posing", "two_traversals"},
-               {"ref", a.ref},
-               {"query", a.query},
-               {"ground_truth", {{"from", "match_list"}, {"file", a.gt}}}};
-  } else {
-    ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
-                           : datasets::openImageFolder(a.images, a.max_pixels);
-    if (!a.gt.empty()) {
-      size_t ignored = 0;
-      gt = datasets::loadRevisitList(a.gt, ref->size(), a.min_gap, &ignored);
-      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
-      if (ignored > 0 && !a.quiet) {
-        std::fprintf(userErr(), "ratvision bench: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
-                     ignored, a.gt.c_str(), a.min_gap);
-      }
-    } else {
-      bool has_theta = false;
-      auto poses = datasets::loadPositions(a.gt_positions, ref->size(), &has_theta);
-      const double radius = a.gt_radius < 0 ? 1.0 : a.gt_radius;
-      gt = datasets::revisitsFromPoses(poses, radius, a.min_gap,
-                                       has_theta ? headingTolerance(a.gt_heading_deg) : -1.0);
-      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.gt_positions}, {"radius_m", radius},
-                                 {"heading_deg", has_theta ? Json(a.gt_heading_deg) : Json(nullptr)}};
-    }
-    dataset["posing"] = "one_sequence";
-    dataset["source"] = ref->source();
-  }
-  dataset["ground_truth"]["pairs"] = gt.numPairs();
-  if (!two) {
-    const std::string from = !a.gt.empty() ? a.gt : !a.gt_positions.empty() ? a.gt_positions : "synthetic poses";
-    datasets::requireReachablePairs(gt, a.min_gap, from);
-  }
+  LoadedData data = loadData(a.data, so, a.quiet, "bench");
+  std::unique_ptr<datasets::Sequence>& ref = data.ref;
+  std::unique_ptr<datasets::Sequence>& query = data.query;
+  const datasets::GroundTruth& gt = data.gt;
 
   // The descriptor runs: every descriptor's defaults (and the presets that fit) unless named.
   if (specs.empty()) {
@@ -190,7 +111,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   posing.ref = ref.get();
   posing.query = query.get();
   posing.gt = &gt;
-  posing.min_gap = a.min_gap;
+  posing.min_gap = a.data.min_gap;
   eval::BenchmarkOptions options;
   options.top_k = a.top_k;
   options.store_path = matching::parseStorePath(a.store);
@@ -199,7 +120,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
 
   if (!a.quiet) {
     std::fprintf(userErr(), "ratvision bench: %zu + %zu frames, min gap %zu frames, %zu ground-truth pairs, store %s\n",
-                 ref->size(), query ? query->size() : size_t{0}, a.min_gap, gt.numPairs(), a.store.c_str());
+                 ref->size(), query ? query->size() : size_t{0}, a.data.min_gap, gt.numPairs(), a.store.c_str());
   }
   Progress progress(a.quiet);
   const auto t0 = std::chrono::steady_clock::now();
@@ -211,8 +132,8 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   Json context = {{"command_line", command_line},
                   {"created", timestamp("%Y-%m-%dT%H:%M:%S%z")},
                   {"software", softwareJson()},
-                  {"dataset", dataset},
-                  {"config", {{"min_gap", a.min_gap}, {"top_k", a.top_k}, {"store", a.store},
+                  {"dataset", data.dataset},
+                  {"config", {{"min_gap", a.data.min_gap}, {"top_k", a.top_k}, {"store", a.store},
                               {"threads", options.threads},
                               {"skip_bad_frames", a.skip_bad_frames}}},
                   {"total_seconds", seconds}};

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/data_options.h"
 #include "datasets/image_file.h"
 
 namespace ratvision::apps {
@@ -13,16 +14,11 @@ inline constexpr long long kMaxFrames = 1'000'000'000;        // bound of frame-
 inline constexpr long long kMaxPixelsLimit = 4'000'000'000;   // bound of --max-pixels
 
 struct BenchArgs {
-  std::string ref, query, images, video;
-  std::string gt, gt_positions;
-  double gt_radius = -1.0;        // metres; -1 = 1.0 for files, 0.5 for the synthetic world
-  double gt_heading_deg = 45.0;   // heading tolerance when poses carry theta; -1 = ignore
+  DataArgs data;
   std::vector<std::string> presets;
-  std::string config, synth_config;
-  size_t min_gap = 50;
+  std::string config;
   size_t top_k = 10;
   size_t threads = 0;  // 0 = one per core
-  size_t max_pixels = datasets::kDefaultMaxPixels;  // largest frame accepted
   std::string store = "fast";
   std::string out;
   bool all_presets = false;

@@ -1,0 +1,115 @@
+#include "apps/data_options.h"
+
+#include <cstdio>
+#include <numbers>
+
+#include "apps/commands.h"
+#include "apps/console.h"
+#include "common/error.h"
+#include "common/file_io.h"
+
+namespace ratvision::apps {
+namespace {
+
+double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
+
+}  // namespace
+
+void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
+  if (two_traversals) {
+    c->add_option("--ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
+    c->add_option("--query", a.query, "Query traversal: image folder, matched against all references");
+  }
+  c->add_option("--images", a.images, "One sequence: image folder, each frame matched against its past");
+  c->add_option("--video", a.video, "One sequence from a video file");
+  c->add_option("--gt", a.gt, two_traversals ? "Ground-truth match list CSV query,ref[,hard] (0-based)"
+                                             : "Ground-truth match list CSV later,earlier[,hard] (0-based)");
+  c->add_option("--gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
+  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
+      ->check(positiveNumber(1e6));
+  c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
+      ->capture_default_str()
+      ->check(headingDegrees());
+  c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
+  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
+      ->capture_default_str()
+      ->check(integerIn(0, kMaxFrames));
+  c->add_option("--max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
+      ->capture_default_str()
+      ->check(integerIn(1, kMaxPixelsLimit));
+}
+
+datasets::SynthOptions checkDataArgs(const DataArgs& a) {
+  const bool two = !a.ref.empty() || !a.query.empty();
+  const bool one = !a.images.empty() || !a.video.empty();
+  if (two && (a.ref.empty() || a.query.empty())) throwConfig("--ref and --query go together");
+  if (two && one) throwConfig("give either --ref/--query or --images/--video, not both");
+  if (!a.images.empty() && !a.video.empty()) throwConfig("give --images or --video, not both");
+  const bool synthetic = !two && !one;
+  if (!synthetic && a.gt.empty() && a.gt_positions.empty())
+    throwConfig("real data needs ground truth: --gt FILE or --gt-positions FILE");
+  if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
+  if (two && !a.gt_positions.empty()) throwConfig("--gt-positions works for one sequence; use --gt for two traversals");
+  if (synthetic && (!a.gt.empty() || !a.gt_positions.empty()))
+    throwConfig("--gt needs data: --ref/--query, --images or --video");
+  if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
+  datasets::SynthOptions so;
+  if (!a.synth_config.empty()) so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
+  return so;
+}
+
+LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool quiet, const char* command) {
+  LoadedData d;
+  const bool two = !a.ref.empty();
+  d.synthetic = !two && a.images.empty() && a.video.empty();
+  Json& dataset = d.dataset;
+  if (d.synthetic) {
+    datasets::SyntheticWorld world(so);
+    const double radius = a.gt_radius < 0 ? 0.5 : a.gt_radius;
+    d.gt = datasets::revisitsFromPoses(world.poses(), radius, a.min_gap, headingTolerance(a.gt_heading_deg));
+    d.poses = world.poses();
+    d.ref = datasets::openSynthetic(std::move(world));
+    dataset = {{"posing", "one_sequence"},
+               {"source", "synthetic"},
+               {"synthetic", optionsToJson(so)},
+               {"ground_truth", {{"from", "poses"}, {"radius_m", radius}, {"heading_deg", a.gt_heading_deg}}}};
+  } else if (two) {
+    d.ref = datasets::openImageFolder(a.ref, a.max_pixels);
+    d.query = datasets::openImageFolder(a.query, a.max_pixels);
+    d.gt = datasets::loadMatchList(a.gt, d.query->size(), d.ref->size());
+    dataset = {{"posing", "two_traversals"},
+               {"ref", a.ref},
+               {"query", a.query},
+               {"ground_truth", {{"from", "match_list"}, {"file", a.gt}}}};
+  } else {
+    d.ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
+                             : datasets::openImageFolder(a.images, a.max_pixels);
+    if (!a.gt.empty()) {
+      size_t ignored = 0;
+      d.gt = datasets::loadRevisitList(a.gt, d.ref->size(), a.min_gap, &ignored);
+      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
+      if (ignored > 0 && !quiet) {
+        std::fprintf(userErr(), "ratvision %s: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
+                     command, ignored, a.gt.c_str(), a.min_gap);
+      }
+    } else {
+      bool has_theta = false;
+      d.poses = datasets::loadPositions(a.gt_positions, d.ref->size(), &has_theta);
+      const double radius = a.gt_radius < 0 ? 1.0 : a.gt_radius;
+      d.gt = datasets::revisitsFromPoses(*d.poses, radius, a.min_gap,
+                                         has_theta ? headingTolerance(a.gt_heading_deg) : -1.0);
+      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.gt_positions}, {"radius_m", radius},
+                                 {"heading_deg", has_theta ? Json(a.gt_heading_deg) : Json(nullptr)}};
+    }
+    dataset["posing"] = "one_sequence";
+    dataset["source"] = d.ref->source();
+  }
+  dataset["ground_truth"]["pairs"] = d.gt.numPairs();
+  if (!two) {
+    const std::string from = !a.gt.empty() ? a.gt : !a.gt_positions.empty() ? a.gt_positions : "synthetic poses";
+    datasets::requireReachablePairs(d.gt, a.min_gap, from);
+  }
+  return d;
+}
+
+}  // namespace ratvision::apps
