@@ -22,32 +22,6 @@
 #include "matching/sad_kernels.h"
 
 namespace ratvision::apps {
-namespace {
-
-std::string timestamp(const char* format) {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
-eval::DescriptorSpec specOf(const descriptors::Preset& p) {
-  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where};
-}
-
-Json softwareJson() {
-  return {{"ratvision", RATVISION_VERSION},
-          {"opencv", CV_VERSION},
-          {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
-                                std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
-                                std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
-          {"compiler", __VERSION__},
-          {"sad_kernel", matching::toString(matching::fastestSadKernel())}};
-}
-
-}  // namespace
 
 void addBenchCommand(CLI::App& app, BenchArgs& a) {
   CLI::App* c = app.add_subcommand(
@@ -75,11 +49,8 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
 
   // Configuration errors first: named presets and config files are read
   // and their options checked before anything is made or loaded.
-  std::vector<eval::DescriptorSpec> specs;
-  for (const auto& name : a.presets) specs.push_back(specOf(descriptors::findPreset(name)));
-  if (!a.config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(a.config)));
+  std::vector<eval::DescriptorSpec> specs = namedSpecs(a.presets, a.config);
   if (a.all_presets && !specs.empty()) throwConfig("--all-presets runs every preset; drop --preset/--config");
-  for (const auto& spec : specs) descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
 
   // Then the output folder: a location that cannot be written fails now,
   // not after the benchmark.
@@ -93,7 +64,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
 
   // The descriptor runs: every descriptor's defaults (and the presets that fit) unless named.
   if (specs.empty()) {
-    for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
+    specs = defaultSpecs();
     if (a.all_presets) {
       const cv::Size size = ref->frame(0).size();
       for (const auto& p : descriptors::builtinPresets()) {

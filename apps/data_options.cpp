@@ -1,17 +1,24 @@
 #include "apps/data_options.h"
 
 #include <cstdio>
+#include <ctime>
 #include <numbers>
+
+#include <opencv2/core/version.hpp>
 
 #include "apps/commands.h"
 #include "apps/console.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "descriptors/descriptor.h"
+#include "descriptors/presets.h"
+#include "matching/sad_kernels.h"
 
 namespace ratvision::apps {
 namespace {
 
 double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
+
 
 }  // namespace
 
@@ -110,6 +117,43 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     datasets::requireReachablePairs(d.gt, a.min_gap, from);
   }
   return d;
+}
+
+eval::DescriptorSpec specOf(const descriptors::Preset& p) {
+  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where};
+}
+
+std::vector<eval::DescriptorSpec> namedSpecs(const std::vector<std::string>& presets, const std::string& config) {
+  std::vector<eval::DescriptorSpec> specs;
+  for (const auto& name : presets) specs.push_back(specOf(descriptors::findPreset(name)));
+  if (!config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(config)));
+  for (const auto& spec : specs) descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
+  return specs;
+}
+
+std::vector<eval::DescriptorSpec> defaultSpecs() {
+  std::vector<eval::DescriptorSpec> specs;
+  for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
+  return specs;
+}
+
+std::string timestamp(const char* format) {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+
+Json softwareJson() {
+  return {{"ratvision", RATVISION_VERSION},
+          {"opencv", CV_VERSION},
+          {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
+          {"compiler", __VERSION__},
+          {"sad_kernel", matching::toString(matching::fastestSadKernel())}};
 }
 
 }  // namespace ratvision::apps

@@ -1,8 +1,9 @@
 #pragma once
 
-// The dataset options that `bench` and `slam` share: which frames (the
+// What `bench` and `slam` share: the dataset options (which frames: the
 // synthetic world by default, an image folder, a video, or two traversals
-// for `bench`) and their ground truth.
+// for `bench`; and their ground truth), the descriptor runs to make, and
+// the context of results.json.
 
 #include <memory>
 #include <optional>
@@ -17,6 +18,8 @@
 #include "datasets/image_file.h"
 #include "datasets/sequence.h"
 #include "datasets/synthetic_world.h"
+#include "descriptors/presets.h"
+#include "eval/benchmark.h"
 
 namespace ratvision::apps {
 
@@ -48,5 +51,18 @@ struct LoadedData {
 /// Opens the frames and reads or derives the ground truth; `command` names
 /// the command in warnings (printed unless quiet).
 LoadedData loadData(const DataArgs& args, const datasets::SynthOptions& synth, bool quiet, const char* command);
+
+/// The descriptor runs of --preset (repeatable) and --config, each checked
+/// (config errors name the preset or file).
+std::vector<eval::DescriptorSpec> namedSpecs(const std::vector<std::string>& presets, const std::string& config);
+/// A built-in preset or config file as a descriptor run.
+eval::DescriptorSpec specOf(const descriptors::Preset& preset);
+/// Every descriptor's defaults, marked optional (skipped when they do not fit the images).
+std::vector<eval::DescriptorSpec> defaultSpecs();
+
+/// Local time in strftime's format.
+std::string timestamp(const char* format);
+/// results.json's "software": versions and the SAD kernel.
+Json softwareJson();
 
 }  // namespace ratvision::apps

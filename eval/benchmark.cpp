@@ -136,6 +136,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
       continue;
     }
     decode_ms += msSince(t0);
+    if (options.frame_observer) options.frame_observer(f, image);
     if (size.empty()) {
       size = image.size();
       for (size_t i = 0; i < runs.size(); ++i) {
@@ -174,14 +175,15 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     progress(stage, done, total);
   };
   std::vector<std::atomic<int>> tasks_left(runs.size());
-  for (auto& t : tasks_left) t = 2;
+  const size_t tasks_per_run = options.retrieval ? 2 : 1;
+  for (auto& t : tasks_left) t = static_cast<int>(tasks_per_run);
   std::atomic<size_t> next{0};
   auto worker = [&] {
-    for (size_t task = next++; task < 2 * runs.size(); task = next++) {
-      const size_t i = task / 2;
+    for (size_t task = next++; task < tasks_per_run * runs.size(); task = next++) {
+      const size_t i = task / tasks_per_run;
       DescriptorResult& out = result.runs[i];
       if (!out.skipped.empty()) continue;
-      if (task % 2 == 0) {
+      if (options.retrieval && task % 2 == 0) {
         runRetrieval(runs[i], out, posing, options, locked_progress);
       } else {
         runLearning(runs[i], out, options, learning_gt, posing.min_gap, locked_progress);
@@ -195,7 +197,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     out.timings.describe_ms_per_frame = runs[i].describe_ms / static_cast<double>(runs[i].described);
     out.blank_frames = static_cast<size_t>(std::count(runs[i].blank.begin(), runs[i].blank.end(), true));
   }
-  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, 2 * runs.size()));
+  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, tasks_per_run * runs.size()));
   std::vector<std::future<void>> workers;
   for (size_t t = 1; t < n_threads; ++t) workers.push_back(std::async(std::launch::async, worker));
   worker();

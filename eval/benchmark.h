@@ -52,6 +52,11 @@ struct BenchmarkOptions {
   bool skip_bad_frames = false;       // skip undecodable frames instead of failing
   size_t max_matrix_frames = 4000;    // keep the distance matrix up to this many queries x refs
   size_t threads = 1;                 // retrieval and learning tasks run in parallel (each on one thread)
+  bool retrieval = true;              // false: learning mode only (what `slam` needs)
+  /// Called with every decoded frame, in order (its index in the
+  /// learning-mode sequence, refs first), before it is described; `slam`
+  /// computes visual odometry here so that each frame is decoded once.
+  std::function<void(size_t frame, const cv::Mat& image)> frame_observer;
 };
 
 struct Timings {

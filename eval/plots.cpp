@@ -225,6 +225,53 @@ cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,
   return img;
 }
 
+cv::Mat3b renderExperienceMap(const std::vector<slam::Experience>& experiences, const std::vector<slam::Link>& links,
+                              const std::vector<cv::Point2d>& truth, const PlotSize& size) {
+  checkSize(size, "map plot");
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  bool first = true;
+  auto extend = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    if (first) {
+      x0 = x1 = x;
+      y0 = y1 = y;
+      first = false;
+    }
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  };
+  for (const auto& e : experiences) extend(e.map.x, e.map.y);
+  for (const auto& p : truth) extend(p.x, p.y);
+  // One scale on both axes: widen the narrower range around its centre.
+  const cv::Rect area(70, 20, size.width - 90, size.height - 75);
+  const double span = std::max({(x1 - x0) / area.width, (y1 - y0) / area.height, 1e-9}) * 1.05;
+  const double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+  x0 = cx - span * area.width / 2, x1 = cx + span * area.width / 2;
+  y0 = cy - span * area.height / 2, y1 = cy + span * area.height / 2;
+  Axes axes(img, x0, x1, y0, y1);
+  axes.draw(niceStep(x1 - x0, 8), niceStep(y1 - y0, 6), "x (m)", "y (m)");
+  const cv::Scalar kTruthColour(170, 170, 170);
+  const cv::Scalar kLinkColour = kPalette[0];
+  const cv::Scalar kLoopColour = kPalette[3];
+  auto px = [&](double x, double y) { return axes.toPixel(x, y); };
+  for (size_t i = 1; i < truth.size(); ++i)
+    cv::line(img, px(truth[i - 1].x, truth[i - 1].y), px(truth[i].x, truth[i].y), kTruthColour, 1, cv::LINE_AA);
+  for (bool loops : {false, true}) {
+    for (const auto& l : links) {
+      if (l.loop_closure != loops) continue;
+      const auto& a = experiences[l.from].map;
+      const auto& b = experiences[l.to].map;
+      cv::line(img, px(a.x, a.y), px(b.x, b.y), loops ? kLoopColour : kLinkColour, loops ? 2 : 1, cv::LINE_AA);
+    }
+  }
+  for (const auto& e : experiences) cv::circle(img, px(e.map.x, e.map.y), 1, kLinkColour, cv::FILLED);
+  std::vector<std::pair<std::string, cv::Scalar>> legend = {{"experience map", kLinkColour},
+                                                            {"loop-closure link", kLoopColour}};
+  if (!truth.empty()) legend.push_back({"ground truth (aligned)", kTruthColour});
+  drawLegend(img, axes.area(), legend, false, true);
+  return img;
+}
+
 cv::Mat1f blockMin(const cv::Mat1f& m, int block) {
   if (block < 1) throwConfig("blockMin: block " + std::to_string(block) + " < 1");
   const int rows = (m.rows + block - 1) / block;

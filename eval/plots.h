@@ -12,6 +12,7 @@
 #include "descriptors/descriptor.h"
 #include "eval/metrics.h"
 #include "matching/match.h"
+#include "slam/experience_map.h"
 
 namespace ratvision::eval {
 
@@ -54,6 +55,12 @@ cv::Mat3b renderDistanceMatrix(const cv::Mat1f& distances, int max_side = 2000);
 /// scaled to fit a 400 x 300 box (small images enlarged without smoothing)
 /// under its name.
 cv::Mat3b renderStages(const std::vector<descriptors::Stage>& stages);
+
+/// The experience map: links as lines (loop-closure links in another
+/// colour), experiences as dots, over `truth` (the ground-truth path already
+/// aligned to the map, may be empty), x and y in metres at one scale.
+cv::Mat3b renderExperienceMap(const std::vector<slam::Experience>& experiences, const std::vector<slam::Link>& links,
+                              const std::vector<cv::Point2d>& truth, const PlotSize& size = {});
 
 /// Writes an image as PNG; throws an output error naming the file.
 void writePng(const cv::Mat& image, const std::filesystem::path& path);

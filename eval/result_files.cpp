@@ -1,5 +1,6 @@
 #include "eval/result_files.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -170,6 +171,62 @@ std::vector<LearningEvent> readTemplatesCsv(const std::filesystem::path& path) {
     events.push_back(e);
   }
   return events;
+}
+
+void writeReplayCsv(const std::vector<ReplayRow>& rows, const std::filesystem::path& path) {
+  std::string out = "frame,template,vtrans,vrot\n";
+  for (const ReplayRow& r : rows) {
+    out += std::to_string(r.frame) + ',' +
+           (r.template_id == matching::kBlankTemplate ? std::string("blank") : std::to_string(r.template_id)) + ',' +
+           formatNumber(r.odo.vtrans) + ',' + formatNumber(r.odo.vrot) + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
+void writeExperiencesCsv(const std::vector<slam::Experience>& experiences, const std::filesystem::path& path) {
+  std::string out = "id,frame,template,x,y,theta\n";
+  for (const auto& e : experiences) {
+    out += std::to_string(e.id) + ',' + std::to_string(e.frame) + ',' + std::to_string(e.template_id) + ',' +
+           formatNumber(e.map.x) + ',' + formatNumber(e.map.y) + ',' + formatNumber(e.map.theta) + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
+void writeLinksCsv(const std::vector<slam::Link>& links, const std::filesystem::path& path) {
+  std::string out = "from,to,frame,d,heading,facing,loop_closure\n";
+  for (const auto& l : links) {
+    out += std::to_string(l.from) + ',' + std::to_string(l.to) + ',' + std::to_string(l.frame) + ',' +
+           formatNumber(l.d) + ',' + formatNumber(l.heading) + ',' + formatNumber(l.facing) + ',' +
+           (l.loop_closure ? "1" : "0") + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
+std::vector<ReplayRow> readReplayCsv(const std::filesystem::path& path) {
+  CsvReader csv(path, "frame,template,vtrans,vrot");
+  std::vector<ReplayRow> rows;
+  std::vector<std::string> f;
+  int64_t largest = -1;
+  while (csv.next(f, 4)) {
+    ReplayRow r;
+    r.frame = csv.parseIndex(f[0], "frame");
+    if (r.frame != rows.size()) {
+      csv.fail("frame " + f[0] + ", expected " + std::to_string(rows.size()) + " (frames are 0, 1, 2, ... in order)");
+    }
+    if (f[1] != "blank") {
+      r.template_id = csv.parseIndex(f[1], "template");
+      if (r.template_id == matching::kBlankTemplate || static_cast<int64_t>(r.template_id) > largest + 1) {
+        csv.fail("template " + f[1] + " jumps above the next new id " + std::to_string(largest + 1));
+      }
+      largest = std::max<int64_t>(largest, r.template_id);
+    }
+    r.odo.vtrans = csv.parseNumber(f[2], "vtrans");
+    r.odo.vrot = csv.parseNumber(f[3], "vrot");
+    if (!std::isfinite(r.odo.vtrans) || !std::isfinite(r.odo.vrot)) csv.fail("odometry is not finite");
+    rows.push_back(r);
+  }
+  if (rows.empty()) csv.fail("no frames");
+  return rows;
 }
 
 }  // namespace ratvision::eval

@@ -10,6 +10,8 @@
 
 #include "eval/metrics.h"
 #include "matching/match.h"
+#include "odometry/odometry.h"
+#include "slam/experience_map.h"
 
 namespace ratvision::eval {
 
@@ -35,9 +37,31 @@ void writePrCsv(const std::vector<PrPoint>& curve, const std::filesystem::path& 
 void writeTemplatesCsv(const std::vector<matching::LearningEvent>& events,
                        const std::filesystem::path& path);
 
+/// One frame of RatSLAM's back-end input: the recognised template (or
+/// matching::kBlankTemplate) and the odometry since the previous frame.
+struct ReplayRow {
+  uint32_t frame = 0;
+  uint32_t template_id = matching::kBlankTemplate;
+  odometry::OdometryStep odo;
+};
+
+/// `frame,template,vtrans,vrot`: template `blank` for no view; vtrans in
+/// m/s, vrot in rad/s.
+void writeReplayCsv(const std::vector<ReplayRow>& rows, const std::filesystem::path& path);
+
+/// `id,frame,template,x,y,theta`: the experiences' final map positions
+/// (metres, radians) and the frame and template that made them.
+void writeExperiencesCsv(const std::vector<slam::Experience>& experiences, const std::filesystem::path& path);
+/// `from,to,frame,d,heading,facing,loop_closure`: loop_closure 0 or 1.
+void writeLinksCsv(const std::vector<slam::Link>& links, const std::filesystem::path& path);
+
 /// Readers of the files above; throw an input error naming file and line.
 std::vector<MatchRow> readMatchesCsv(const std::filesystem::path& path);
 std::vector<PrPoint> readPrCsv(const std::filesystem::path& path);
 std::vector<matching::LearningEvent> readTemplatesCsv(const std::filesystem::path& path);
+/// Also checks that frames are 0, 1, 2, ... in order, that odometry is
+/// finite, and that a template id is at most one above the largest before
+/// it (a new template takes the next id); the first template is 0.
+std::vector<ReplayRow> readReplayCsv(const std::filesystem::path& path);
 
 }  // namespace ratvision::eval

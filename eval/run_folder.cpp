@@ -12,10 +12,9 @@
 
 namespace ratvision::eval {
 namespace fs = std::filesystem;
-namespace {
 
 // Folder name of a run: its label with anything but [A-Za-z0-9_.-] as '_'.
-std::string folderName(const std::string& label, std::set<std::string>& used) {
+std::string uniqueFolderName(const std::string& label, std::set<std::string>& used) {
   std::string s;
   for (char c : label) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
   if (s.empty()) s = "run";
@@ -25,18 +24,26 @@ std::string folderName(const std::string& label, std::set<std::string>& used) {
   return name;
 }
 
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+void makeFolder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::create_directory(dir, ec)) throwOutput(dir.string() + ": cannot create folder: " + ec.message());
+  fileOperationDone();
+}
+
+Json jsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+namespace {
 
 Json retrievalJson(const RetrievalMetrics& m) {
-  return {{"auc", number(m.auc)},
-          {"r_at_100p", number(m.r_at_100p)},
-          {"recall_at_1", number(m.recall_at_1)},
-          {"recall_at_5", number(m.recall_at_5)},
-          {"recall_at_10", number(m.recall_at_10)},
-          {"max_f1", number(m.max_f1)},
-          {"threshold", number(m.threshold)},
-          {"precision_at_threshold", number(m.precision_at_threshold)},
-          {"recall_at_threshold", number(m.recall_at_threshold)},
+  return {{"auc", jsonNumber(m.auc)},
+          {"r_at_100p", jsonNumber(m.r_at_100p)},
+          {"recall_at_1", jsonNumber(m.recall_at_1)},
+          {"recall_at_5", jsonNumber(m.recall_at_5)},
+          {"recall_at_10", jsonNumber(m.recall_at_10)},
+          {"max_f1", jsonNumber(m.max_f1)},
+          {"threshold", jsonNumber(m.threshold)},
+          {"precision_at_threshold", jsonNumber(m.precision_at_threshold)},
+          {"recall_at_threshold", jsonNumber(m.recall_at_threshold)},
           {"queries", m.queries},
           {"queries_with_gt", m.queries_with_gt}};
 }
@@ -44,14 +51,14 @@ Json retrievalJson(const RetrievalMetrics& m) {
 Json learningJson(const LearningMetrics& m) {
   return {{"expected", m.expected}, {"tp", m.tp},
           {"fp", m.fp},             {"fn", m.fn},
-          {"precision", number(m.precision)}, {"recall", number(m.recall)},
+          {"precision", jsonNumber(m.precision)}, {"recall", jsonNumber(m.recall)},
           {"templates", m.templates}};
 }
 
 std::vector<std::string> folderNames(const BenchmarkResult& result) {
   std::set<std::string> used;
   std::vector<std::string> names;
-  for (const auto& r : result.runs) names.push_back(folderName(r.spec.label, used));
+  for (const auto& r : result.runs) names.push_back(uniqueFolderName(r.spec.label, used));
   return names;
 }
 
@@ -125,9 +132,7 @@ void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs
     const auto& r = result.runs[i];
     if (!r.skipped.empty()) continue;
     const fs::path sub = dir / names[i];
-    std::error_code ec;
-    if (!fs::create_directory(sub, ec)) throwOutput(sub.string() + ": cannot create folder: " + ec.message());
-    fileOperationDone();
+    makeFolder(sub);
     writeMatchesCsv(r.matches, sub / "matches.csv");
     writePrCsv(r.retrieval.curve, sub / "pr.csv");
     writeTemplatesCsv(r.events, sub / "templates.csv");

@@ -1,10 +1,13 @@
 #pragma once
 
 #include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "common/options.h"
 #include "eval/benchmark.h"
+#include "eval/slam_run.h"
 
 namespace ratvision::eval {
 
@@ -22,5 +25,28 @@ Json resultsJson(const BenchmarkResult& result, const Json& context);
 /// and results.json, last, into `dir` (the temporary folder of a
 /// common::OutputFolder, which moves it into place).
 void writeRunFolder(const BenchmarkResult& result, const Json& context, const std::filesystem::path& dir);
+
+/// A run's folder name: its label with anything but [A-Za-z0-9_.-] as '_',
+/// suffixed _2, _3, ... when `used` already has it (then added to `used`).
+std::string uniqueFolderName(const std::string& label, std::set<std::string>& used);
+/// Creates one folder inside a run folder; an output error naming it.
+void makeFolder(const std::filesystem::path& dir);
+/// A finite number, or null.
+Json jsonNumber(double v);
+
+/// The `slam` table: descriptor x back end, front-end and map loop-closure
+/// precision and recall, experiences, ATE, ms per frame.
+std::string formatSlamTable(const std::vector<SlamRun>& runs);
+
+/// results.json for `slam`: `context` merged with a "runs" array, one entry
+/// per descriptor x back end (docs/slam.md lists the fields).
+Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context);
+
+/// Writes the `slam` run folder: per run a subfolder with experiences.csv,
+/// links.csv, poses.csv, replay.csv, map.png and posecells.png; results.json
+/// last. `truth` (ground-truth positions per frame) is drawn in map.png
+/// after aligning it to each map, when given.
+void writeSlamRunFolder(const std::vector<SlamRun>& runs, const Json& context, const std::vector<Pose2>* truth,
+                        const std::filesystem::path& dir);
 
 }  // namespace ratvision::eval

@@ -1,0 +1,136 @@
+// The `slam` command's table, results.json and run folder.
+#include <cstdio>
+#include <set>
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "eval/plots.h"
+#include "eval/result_files.h"
+#include "eval/run_folder.h"
+
+#include <opencv2/imgproc.hpp>
+
+namespace ratvision::eval {
+namespace fs = std::filesystem;
+namespace {
+
+std::vector<std::string> slamFolderNames(const std::vector<SlamRun>& runs) {
+  std::set<std::string> used;
+  std::vector<std::string> names;
+  for (const auto& r : runs) names.push_back(uniqueFolderName(r.label + "-" + r.backend, used));
+  return names;
+}
+
+Json loopClosureJson(size_t claims, size_t tp, size_t fp, double precision, double recall) {
+  return {{"loop_closures", claims},
+          {"lc_tp", tp},
+          {"lc_fp", fp},
+          {"lc_precision", jsonNumber(precision)},
+          {"lc_recall", jsonNumber(recall)}};
+}
+
+Json optionalNumber(const std::optional<double>& v) { return v ? jsonNumber(*v) : Json(nullptr); }
+
+std::string cell(const std::optional<double>& v, const char* format) {
+  if (!v) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, *v);
+  return buf;
+}
+
+// poses.csv: frame,template,experience,x,y,theta (the back end's estimate in its own space).
+void writePosesCsv(const std::vector<FrameRecord>& frames, const fs::path& path) {
+  std::string out = "frame,template,experience,x,y,theta\n";
+  for (const auto& f : frames) {
+    out += std::to_string(f.frame) + ',' +
+           (f.template_id == matching::kBlankTemplate ? std::string("blank") : std::to_string(f.template_id)) + ',' +
+           (f.map.experience < 0 ? std::string("none") : std::to_string(f.map.experience)) + ',' +
+           formatNumber(f.backend_pose.x) + ',' + formatNumber(f.backend_pose.y) + ',' +
+           formatNumber(f.backend_pose.theta) + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
+cv::Mat beliefImage(const cv::Mat1b& belief) {
+  if (belief.empty()) return cv::Mat3b(1, 1, cv::Vec3b(0, 0, 0));
+  const int scale = std::max(1, 400 / std::max(belief.cols, belief.rows));
+  cv::Mat big;
+  cv::resize(belief, big, cv::Size(belief.cols * scale, belief.rows * scale), 0, 0, cv::INTER_NEAREST);
+  return big;
+}
+
+}  // namespace
+
+std::string formatSlamTable(const std::vector<SlamRun>& runs) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-24s %-9s %7s %7s %7s %7s %11s %8s %9s\n", "descriptor", "backend", "fe P",
+                "fe R", "map P", "map R", "experiences", "ATE m", "ms/frame");
+  out += line;
+  for (const auto& r : runs) {
+    const std::string fe_p = r.front_end ? cell(r.front_end->precision, "%.3f") : "-";
+    const std::string fe_r = r.front_end ? cell(r.front_end->recall, "%.3f") : "-";
+    std::snprintf(line, sizeof line, "%-24s %-9s %7s %7s %7.3f %7.3f %11zu %8s %9.3f\n", r.label.c_str(),
+                  r.backend.c_str(), fe_p.c_str(), fe_r.c_str(), r.map.lc_precision, r.map.lc_recall,
+                  r.map.experiences, cell(r.map.ate_rmse_m, "%.3f").c_str(),
+                  r.backend_ms_per_frame + r.map_ms_per_frame);
+    out += line;
+  }
+  return out;
+}
+
+Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context) {
+  Json j = context;
+  Json arr = Json::array();
+  const auto names = slamFolderNames(runs);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const SlamRun& r = runs[i];
+    Json map = loopClosureJson(r.map.loop_closures, r.map.lc_tp, r.map.lc_fp, r.map.lc_precision, r.map.lc_recall);
+    map["expected"] = r.map.expected;
+    map["loop_closure_links"] = r.map.loop_closure_links;
+    map["experiences"] = r.map.experiences;
+    map["links"] = r.map.links;
+    map["ate_rmse_m"] = optionalNumber(r.map.ate_rmse_m);
+    map["ate_max_m"] = optionalNumber(r.map.ate_max_m);
+    Json run = {{"descriptor", r.label},
+                {"preset", r.preset.empty() ? Json(nullptr) : Json(r.preset)},
+                {"backend", r.backend},
+                {"backend_options", r.backend_options},
+                {"folder", names[i]},
+                {"map", map},
+                {"timings", {{"backend_ms_per_frame", r.backend_ms_per_frame},
+                             {"map_ms_per_frame", r.map_ms_per_frame}}}};
+    if (r.front_end) {
+      const LearningMetrics& f = *r.front_end;
+      run["front_end"] = loopClosureJson(f.tp + f.fp, f.tp, f.fp, f.precision, f.recall);
+      run["front_end"]["expected"] = f.expected;
+      run["front_end"]["templates"] = f.templates;
+    } else {
+      run["front_end"] = nullptr;
+    }
+    arr.push_back(run);
+  }
+  j["runs"] = arr;
+  return j;
+}
+
+void writeSlamRunFolder(const std::vector<SlamRun>& runs, const Json& context, const std::vector<Pose2>* truth,
+                        const fs::path& dir) {
+  const auto names = slamFolderNames(runs);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const SlamRun& r = runs[i];
+    const fs::path sub = dir / names[i];
+    makeFolder(sub);
+    writeExperiencesCsv(r.experiences, sub / "experiences.csv");
+    writeLinksCsv(r.links, sub / "links.csv");
+    writePosesCsv(r.frames, sub / "poses.csv");
+    writeReplayCsv(r.input, sub / "replay.csv");
+    std::vector<cv::Point2d> path;
+    (void)truth;  // aligned ground truth: eval/trajectory.h (to come)
+    writePng(renderExperienceMap(r.experiences, r.links, path), sub / "map.png");
+    writePng(beliefImage(r.belief), sub / "posecells.png");
+  }
+  writeFileAtomic(dir / "results.json", slamResultsJson(runs, context).dump(2) + "\n");
+}
+
+}  // namespace ratvision::eval

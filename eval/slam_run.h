@@ -1,0 +1,101 @@
+#pragma once
+
+// RatSLAM's back end run over a front end's learning events and odometry:
+// a back end (pose cells or the Causal Update filter) and the experience
+// map, frame by frame, and the map scored against ground truth. Pure
+// computation: eval/slam_files.h writes the files.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "common/options.h"
+#include "common/types.h"
+#include "datasets/ground_truth.h"
+#include "eval/metrics.h"
+#include "eval/result_files.h"
+#include "slam/experience_map.h"
+
+namespace ratvision::eval {
+
+/// A back-end configuration: {"source", "odometry", "posecells", "cuf",
+/// "experience_map"}, every section optional; the keys of each section are
+/// OpenRatSLAM's configuration keys.
+struct SlamSettings {
+  std::string name;    // preset name, or the file's stem
+  std::string source;  // where the values come from
+  Json odometry = Json::object();
+  Json posecells = Json::object();
+  Json cuf = Json::object();
+  slam::ExperienceMapOptions experience_map;
+  std::string where;  // "config/slam/<name>.json" or the file, for errors
+  /// The section of a back end by its name ("posecells", "cuf").
+  const Json& backendOptions(const std::string& backend) const;
+};
+
+/// Parses and checks a back-end configuration (every section, and that the
+/// back ends can be made from it); config errors name `where` and the key.
+SlamSettings parseSlamSettings(const Json& json, const std::string& name, const std::string& where);
+SlamSettings loadSlamSettings(const std::filesystem::path& path);
+/// The presets of config/slam/*.json, sorted by name; and one by name (a
+/// config error lists the names).
+const std::vector<SlamSettings>& builtinSlamPresets();
+const SlamSettings& findSlamPreset(const std::string& name);
+
+/// The replay rows of a learning-mode run: each frame's template (blank
+/// for blank frames and frames without an event) and its odometry.
+std::vector<ReplayRow> replayRows(const std::vector<matching::LearningEvent>& events,
+                                  const std::vector<odometry::OdometryStep>& odometry);
+
+/// One frame of a back-end run.
+struct FrameRecord {
+  uint32_t frame = 0;
+  uint32_t template_id = matching::kBlankTemplate;
+  bool new_template = false;
+  Pose2 backend_pose;  // the back end's estimate after the frame, in its own space
+  slam::MapStep map;
+};
+
+struct MapMetrics {
+  size_t expected = 0;       // frames with a reachable ground-truth pair (as learning mode)
+  size_t loop_closures = 0;  // claims: frames at an experience made more than min_gap frames earlier
+  size_t lc_tp = 0, lc_fp = 0;
+  double lc_precision = 0.0, lc_recall = 0.0;
+  size_t loop_closure_links = 0;  // frames that moved the map to such an experience
+  size_t experiences = 0, links = 0;
+  std::optional<double> ate_rmse_m, ate_max_m;  // when ground-truth positions exist
+};
+
+struct SlamRun {
+  std::string label;   // the descriptor run ("replay" for a replay file)
+  std::string preset;  // descriptor preset, empty if none
+  std::string backend;
+  Json backend_options;
+  std::vector<ReplayRow> input;
+  std::vector<FrameRecord> frames;
+  std::vector<slam::Experience> experiences;
+  std::vector<slam::Link> links;
+  cv::Mat1b belief;  // the back end's image() at the end
+  MapMetrics map;
+  std::optional<LearningMetrics> front_end;  // the store's own claims on the same frames
+  double backend_ms_per_frame = 0.0;
+  double map_ms_per_frame = 0.0;
+};
+
+/// Runs a back end and the experience map over the rows; dt is the frame
+/// period in seconds (1 / camera_hz).
+SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backend,
+                   const SlamSettings& settings, double dt, size_t min_gap);
+
+/// The map's loop closures against one-sequence ground truth, counted per
+/// frame as learning mode counts templates (docs/metrics.md), with
+/// experiences in place of templates; and the trajectory error of the
+/// experiences' map positions against the ground-truth positions of the
+/// frames that made them, after a similarity alignment, when positions are
+/// given.
+MapMetrics evaluateMap(const SlamRun& run, const datasets::GroundTruth& gt, size_t min_gap,
+                       const std::vector<Pose2>* positions);
+
+}  // namespace ratvision::eval
