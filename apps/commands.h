@@ -25,6 +25,19 @@ struct BenchArgs {
   bool force = false, skip_bad_frames = false, quiet = false;
 };
 
+struct SlamArgs {
+  DataArgs data;
+  std::vector<std::string> presets;
+  std::string config;
+  std::vector<std::string> backends;  // empty = every back end
+  std::string odometry;               // empty = synthetic on the synthetic world, visual otherwise
+  std::string slam_config, slam_preset, replay;
+  std::string store = "fast";
+  size_t threads = 0;  // 0 = one per core
+  std::string out;
+  bool force = false, quiet = false;
+};
+
 struct SynthArgs {
   std::string out, config;
   double gt_radius = 0.5;
@@ -43,6 +56,8 @@ void addBenchCommand(CLI::App& app, BenchArgs& args);
 void addDescribeCommand(CLI::App& app, DescribeArgs& args);
 int runDescribe(const DescribeArgs& args);
 void addSynthCommand(CLI::App& app, SynthArgs& args);
+void addSlamCommand(CLI::App& app, SlamArgs& args);
+int runSlam(const SlamArgs& args, const std::string& command_line);
 /// `presets --quiet` is accepted as by every command; the listing is its output.
 void addPresetsCommand(CLI::App& app, bool& quiet);
 int runBench(const BenchArgs& args, const std::string& command_line);

@@ -87,6 +87,9 @@ Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context) {
     const SlamRun& r = runs[i];
     Json map = loopClosureJson(r.map.loop_closures, r.map.lc_tp, r.map.lc_fp, r.map.lc_precision, r.map.lc_recall);
     map["expected"] = r.map.expected;
+    if (!r.map.scored) {
+      for (const char* k : {"lc_tp", "lc_fp", "lc_precision", "lc_recall", "expected"}) map[k] = nullptr;
+    }
     map["loop_closure_links"] = r.map.loop_closure_links;
     map["experiences"] = r.map.experiences;
     map["links"] = r.map.links;

@@ -66,6 +66,7 @@ struct MapMetrics {
   size_t loop_closure_links = 0;  // frames that moved the map to such an experience
   size_t experiences = 0, links = 0;
   std::optional<double> ate_rmse_m, ate_max_m;  // when ground-truth positions exist
+  bool scored = true;  // false: no ground truth (a replay without --gt), the loop-closure counts are not scored
 };
 
 struct SlamRun {

@@ -1,0 +1,172 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "apps/commands.h"
+#include "apps/console.h"
+#include "apps/data_options.h"
+#include "apps/progress.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/output_folder.h"
+#include "eval/run_folder.h"
+#include "eval/slam_run.h"
+#include "slam/backend.h"
+
+namespace ratvision::apps {
+namespace {
+
+// TEMPORARY until odometry/ lands: the synthetic world's exact motion.
+std::vector<odometry::OdometryStep> odometryFromPoses(const std::vector<Pose2>& poses, double hz) {
+  std::vector<odometry::OdometryStep> out(poses.size());
+  for (size_t t = 1; t < poses.size(); ++t) {
+    out[t].vtrans = std::hypot(poses[t].x - poses[t - 1].x, poses[t].y - poses[t - 1].y) * hz;
+    out[t].vrot = std::remainder(poses[t].theta - poses[t - 1].theta, 2 * 3.14159265358979323846) * hz;
+  }
+  return out;
+}
+
+double cameraHz(const eval::SlamSettings& s) {
+  const auto it = s.odometry.find("camera_hz");
+  return it == s.odometry.end() ? 10.0 : it->get<double>();
+}
+
+}  // namespace
+
+void addSlamCommand(CLI::App& app, SlamArgs& a) {
+  CLI::App* c = app.add_subcommand(
+      "slam", "RatSLAM back end: descriptors x back ends (pose cells, Causal Update filter), experience maps, a run folder");
+  addDataOptions(c, a.data, false);
+  c->add_option("--preset", a.presets, "Built-in descriptor preset to run (repeatable; see `ratvision presets`)");
+  c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
+  c->add_option("--backend", a.backends, "Back end: posecells or cuf (repeatable; default both)")
+      ->check(CLI::IsMember(slam::backendNames()));
+  c->add_option("--odometry", a.odometry,
+                "Odometry: visual, synthetic (the synthetic world's exact motion) or a CSV file "
+                "frame,vtrans,vrot or frame,x,y,theta (default: synthetic on the synthetic world, visual otherwise)");
+  c->add_option("--slam-config", a.slam_config, "Back-end config JSON {source, odometry, posecells, cuf, experience_map}");
+  c->add_option("--slam-preset", a.slam_preset, "Built-in back-end preset (see `ratvision presets`)");
+  c->add_option("--replay", a.replay, "Replay a recorded back-end input CSV frame,template,vtrans,vrot (no images)");
+  c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "exact"}));
+  c->add_option("--threads", a.threads, "Learning tasks run in parallel (0 = one per core)")
+      ->capture_default_str()
+      ->check(integerIn(0, 256));
+  c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
+  c->add_flag("--force", a.force, "Replace an earlier RatVision run folder");
+  c->add_flag("--quiet", a.quiet, "No progress output");
+}
+
+int runSlam(const SlamArgs& a, const std::string& command_line) {
+  const bool replay = !a.replay.empty();
+  if (replay) {
+    if (!a.data.images.empty() || !a.data.video.empty() || !a.data.synth_config.empty())
+      throwConfig("--replay needs no images: drop --images, --video and --synth-config");
+    if (!a.presets.empty() || !a.config.empty()) throwConfig("--replay has no front end: drop --preset and --config");
+    if (!a.odometry.empty()) throwConfig("--replay carries its odometry: drop --odometry");
+    if (!a.data.gt.empty() && !a.data.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
+  }
+  const datasets::SynthOptions so = replay ? datasets::SynthOptions{} : checkDataArgs(a.data);
+  const bool synthetic = !replay && a.data.images.empty() && a.data.video.empty();
+  const std::string odometry = a.odometry.empty() ? (synthetic ? "synthetic" : "visual") : a.odometry;
+  if (odometry == "synthetic" && !synthetic) throwConfig("--odometry synthetic works on the synthetic world only");
+  if (!a.slam_config.empty() && !a.slam_preset.empty()) throwConfig("give --slam-config or --slam-preset, not both");
+  eval::SlamSettings settings = !a.slam_config.empty() ? eval::loadSlamSettings(a.slam_config)
+                                : !a.slam_preset.empty() ? eval::findSlamPreset(a.slam_preset)
+                                                         : eval::parseSlamSettings(Json::object(), "defaults", "defaults");
+  std::vector<std::string> backends = a.backends.empty() ? slam::backendNames() : a.backends;
+  std::vector<eval::DescriptorSpec> specs = replay ? std::vector<eval::DescriptorSpec>{} : namedSpecs(a.presets, a.config);
+  if (!replay && specs.empty()) specs = defaultSpecs();
+  if (odometry != "synthetic" && odometry != "visual" && !replay) (void)readTextFile(odometry);  // exists and readable
+
+  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam")
+                                   : OutputFolder(a.out, a.force, "slam");
+  const double dt = 1.0 / cameraHz(settings);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<eval::SlamRun> runs;
+  Json dataset;
+  std::optional<std::vector<Pose2>> poses;
+  Progress progress(a.quiet);
+  if (replay) {
+    const std::vector<eval::ReplayRow> rows = eval::readReplayCsv(a.replay);
+    datasets::GroundTruth gt(rows.size(), rows.size());
+    dataset = {{"posing", "one_sequence"}, {"source", a.replay}, {"replay", true}};
+    bool scored = false;
+    if (!a.data.gt.empty()) {
+      gt = datasets::loadRevisitList(a.data.gt, rows.size(), a.data.min_gap, nullptr);
+      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.data.gt}};
+      scored = true;
+    } else if (!a.data.gt_positions.empty()) {
+      bool has_theta = false;
+      poses = datasets::loadPositions(a.data.gt_positions, rows.size(), &has_theta);
+      const double radius = a.data.gt_radius < 0 ? 1.0 : a.data.gt_radius;
+      gt = datasets::revisitsFromPoses(*poses, radius, a.data.min_gap,
+                                       has_theta && a.data.gt_heading_deg >= 0 ? a.data.gt_heading_deg * 3.14159265358979323846 / 180.0 : -1.0);
+      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.data.gt_positions}, {"radius_m", radius}};
+      scored = true;
+    }
+    for (const auto& backend : backends) {
+      eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap);
+      run.label = "replay";
+      run.map = eval::evaluateMap(run, gt, a.data.min_gap, poses ? &*poses : nullptr);
+      run.map.scored = scored;
+      runs.push_back(std::move(run));
+    }
+  } else {
+    LoadedData data = loadData(a.data, so, a.quiet, "slam");
+    dataset = data.dataset;
+    poses = data.poses;
+    std::vector<odometry::OdometryStep> odo;
+    if (odometry == "synthetic") {
+      odo = odometryFromPoses(*data.poses, 1.0 / dt);
+    } else {
+      throwConfig("--odometry " + odometry + ": not built yet");
+    }
+    dataset["odometry"] = odometry;
+    eval::Posing posing;
+    posing.ref = data.ref.get();
+    posing.gt = &data.gt;
+    posing.min_gap = a.data.min_gap;
+    eval::BenchmarkOptions options;
+    options.store_path = matching::parseStorePath(a.store);
+    options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+    options.retrieval = false;
+    const eval::BenchmarkResult front = eval::runBenchmark(
+        specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
+    for (const auto& r : front.runs) {
+      if (!r.skipped.empty()) continue;
+      const std::vector<eval::ReplayRow> rows = eval::replayRows(r.events, odo);
+      for (const auto& backend : backends) {
+        progress.update(r.spec.label + ": " + backend, 0, 1);
+        eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap);
+        run.label = r.spec.label;
+        run.preset = r.spec.preset;
+        run.front_end = r.learning;
+        run.map = eval::evaluateMap(run, data.gt, a.data.min_gap, poses ? &*poses : nullptr);
+        runs.push_back(std::move(run));
+      }
+    }
+  }
+  progress.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Json context = {{"command_line", command_line},
+                  {"created", timestamp("%Y-%m-%dT%H:%M:%S%z")},
+                  {"software", softwareJson()},
+                  {"dataset", dataset},
+                  {"config", {{"min_gap", a.data.min_gap},
+                              {"store", a.store},
+                              {"backends", backends},
+                              {"slam_settings", {{"name", settings.name}, {"source", settings.source}}},
+                              {"camera_hz", 1.0 / dt}}},
+                  {"total_seconds", seconds}};
+  std::fputs(eval::formatSlamTable(runs).c_str(), stdout);
+  eval::writeSlamRunFolder(runs, context, poses ? &*poses : nullptr, out.path());
+  out.commit();
+  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%.1f s)\n", out.target().c_str(), seconds);
+  return 0;
+}
+
+}  // namespace ratvision::apps

@@ -1,0 +1,137 @@
+// The back-end run's files and scores that need no back end: replay.csv,
+// the back-end configuration, and the map's loop-closure counts.
+#include "eval/slam_run.h"
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "eval/result_files.h"
+#include "tests/support/temp_dir.h"
+
+namespace ratvision::eval {
+namespace {
+
+using testing::writeFile;
+
+TEST(Replay, RoundTripsIncludingBlankFrames) {
+  std::vector<ReplayRow> rows(4);
+  for (uint32_t f = 0; f < 4; ++f) rows[f].frame = f;
+  rows[0].template_id = 0;
+  rows[1].template_id = 1;
+  rows[3].template_id = 0;
+  rows[1].odo = {0.1, -1.0 / 3.0};
+  rows[2].odo = {2.5, 1e-300};
+  const auto path = testing::tmpRoot() / "replay.csv";
+  writeReplayCsv(rows, path);
+  EXPECT_EQ(testing::slurp(path), "frame,template,vtrans,vrot\n0,0,0,0\n1,1,0.1,-0.3333333333333333\n2,blank,2.5,1e-300\n3,0,0,0\n");
+  const auto back = readReplayCsv(path);
+  ASSERT_EQ(back.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(back[i].frame, rows[i].frame);
+    EXPECT_EQ(back[i].template_id, rows[i].template_id);
+    EXPECT_EQ(back[i].odo.vtrans, rows[i].odo.vtrans);
+    EXPECT_EQ(back[i].odo.vrot, rows[i].odo.vrot);
+  }
+}
+
+TEST(Replay, BadRowsNameFileAndLine) {
+  const std::string header = "frame,template,vtrans,vrot\n";
+  struct Case {
+    std::string body, line, what;
+  };
+  const Case cases[] = {
+      {"0,0,0,0\n1,2,0,0\n", ":3:", "jumps above the next new id 1"},  // a jump by two
+      {"0,1,0,0\n", ":2:", "jumps above the next new id 0"},           // the first template must be 0
+      {"0,0,0,0\n2,1,0,0\n", ":3:", "expected 1"},                     // a missing frame
+      {"0,0,0,0\n0,1,0,0\n", ":3:", "expected 1"},                     // a repeated frame
+      {"0,0,nan,0\n", ":2:", "not finite"},
+      {"0,0,0,inf\n", ":2:", "not finite"},
+      {"0,0,0\n", ":2:", "3 fields"},
+      {"0,x,0,0\n", ":2:", "template 'x'"},
+      {"", ":1:", "no frames"},
+  };
+  for (const Case& c : cases) {
+    const auto path = writeFile("bad_replay.csv", header + c.body);
+    try {
+      readReplayCsv(path);
+      ADD_FAILURE() << "accepted: " << c.body;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInput);
+      EXPECT_TRUE(testing::has(e.what(), path.string() + c.line)) << e.what();
+      EXPECT_TRUE(testing::has(e.what(), c.what)) << e.what();
+    }
+  }
+}
+
+TEST(SlamSettings, SectionsAreCheckedAndNamed) {
+  auto expectConfig = [](const Json& j, const std::string& part) {
+    try {
+      parseSlamSettings(j, "x", "x.json");
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kConfig);
+      EXPECT_TRUE(testing::has(e.what(), part)) << e.what();
+    }
+  };
+  expectConfig({{"posecell", Json::object()}}, "unknown key 'posecell'");
+  expectConfig({{"experience_map", {{"exp_correction", 0}}}}, "x.json: experience_map: key 'exp_correction'");
+  expectConfig({{"experience_map", {{"exp_correction", 1.5}}}}, "(0, 1]");
+  expectConfig({{"cuf", 3}}, "key 'cuf' must be a JSON object");
+  expectConfig(Json::array(), "expected a JSON object");
+  const SlamSettings s = parseSlamSettings({{"source", "test"}, {"experience_map", {{"exp_loops", 3}}}}, "x", "x.json");
+  EXPECT_EQ(s.source, "test");
+  EXPECT_EQ(s.experience_map.exp_loops, 3);
+  EXPECT_EQ(s.experience_map.exp_correction, 0.5);
+}
+
+FrameRecord at(uint32_t frame, int64_t experience, slam::MapAction action) {
+  FrameRecord r;
+  r.frame = frame;
+  r.map.experience = experience;
+  r.map.action = action;
+  return r;
+}
+
+TEST(MapMetrics, ExperiencesAreScoredAsTemplatesPerFrame) {
+  // Frames 0-2 make experiences 0, 1, 2; frames 3-5 are back at 0, 0, 1.
+  // Gap 2: frame 3 at e0 (made at 0, 3 > 2) is a claim, true (3, 0) is a
+  // pair; frame 4 at e0: claim, its earlier visits 0 and 3, only 0 outside
+  // the gap, (4, 0) is not a pair: false; frame 5 at e1 (made at 1): claim,
+  // (5, 1) a pair: true. Expected: frames with a pair before t - 2: 3, 5.
+  using slam::MapAction;
+  SlamRun run;
+  run.frames = {at(0, 0, MapAction::kCreate), at(1, 1, MapAction::kCreate), at(2, 2, MapAction::kCreate),
+                at(3, 0, MapAction::kLink),   at(4, 0, MapAction::kNone),   at(5, 1, MapAction::kLink)};
+  run.frames[3].map.loop_closure = true;
+  run.frames[5].map.loop_closure = true;
+  run.experiences.resize(3);
+  run.links.resize(4);
+  datasets::GroundTruth gt(6, 6);
+  gt.add(3, 0);
+  gt.add(5, 1);
+  const MapMetrics m = evaluateMap(run, gt, 2, nullptr);
+  EXPECT_EQ(m.expected, 2u);
+  EXPECT_EQ(m.loop_closures, 3u);
+  EXPECT_EQ(m.lc_tp, 2u);
+  EXPECT_EQ(m.lc_fp, 1u);
+  EXPECT_DOUBLE_EQ(m.lc_precision, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.lc_recall, 1.0);
+  EXPECT_EQ(m.loop_closure_links, 2u);
+  EXPECT_EQ(m.experiences, 3u);
+  EXPECT_EQ(m.links, 4u);
+}
+
+TEST(MapMetrics, FramesBeforeTheFirstExperienceAreNoClaims) {
+  SlamRun run;
+  run.frames = {at(0, -1, slam::MapAction::kNone), at(1, 0, slam::MapAction::kCreate),
+                at(2, 0, slam::MapAction::kNone), at(3, 0, slam::MapAction::kNone)};
+  datasets::GroundTruth gt(4, 4);
+  gt.add(3, 0);
+  const MapMetrics m = evaluateMap(run, gt, 1, nullptr);
+  EXPECT_EQ(m.expected, 1u);
+  EXPECT_EQ(m.loop_closures, 1u);  // frame 3 at e0 (made at 1, 3 - 1 > 1); (3, 1) is no pair
+  EXPECT_EQ(m.lc_tp, 0u);
+}
+
+}  // namespace
+}  // namespace ratvision::eval
