@@ -275,14 +275,21 @@ TEST(CufUpdate, FigureThreeTwoPriorsTwoEvidencesGiveThreePosteriors) {
 }
 
 TEST(CufUpdate, ConsentIsStrictlyBelowTheThreshold) {
-  CufOptions o;
-  o.consent_threshold = 2.0;
-  Filter f(o);
-  f.setMixture({at(0.0)});
-  f.update({at(2.0 * std::sqrt(2.0) + 1e-9, 1, 0.1)});  // d just above 2: kept apart
+  // Variances 0.5 + 0.5 = 1 exactly: d is the distance, 3 exactly at 3 m.
+  const double s = std::sqrt(0.5);
+  Filter f(CufOptions{});
+  f.setMixture({at(0.0, s)});
+  f.update({at(3.0, s, 0.1)});  // d = 3: kept apart
   EXPECT_EQ(f.hypotheses(), 2u);
-  f.setMixture({at(0.0)});
-  f.update({at(2.0 * std::sqrt(2.0) - 1e-9, 1, 0.1)});  // d just below 2: fused
+  f.setMixture({at(0.0, s)});
+  f.update({at(2.999, s, 0.1)});  // fused
+  EXPECT_EQ(f.hypotheses(), 1u);
+  // The same rule when posteriors meet in INCORPORATE.
+  f.setMixture({at(0.0, s), at(3.0, s)});
+  f.update({});
+  EXPECT_EQ(f.hypotheses(), 2u);
+  f.setMixture({at(0.0, s), at(2.999, s)});
+  f.update({});
   EXPECT_EQ(f.hypotheses(), 1u);
 }
 
