@@ -1,13 +1,15 @@
 #pragma once
 
 // The Causal Update filter ("The Causal Update Filter - A Novel Biologically
-// Inspired Filter Paradigm for Appearance-Based SLAM", TU Chemnitz;
-// /work/shared/papers/causal-update-filter.txt): the belief is a weighted mixture of
-// Gaussians over (x, y, theta); a prior and an evidence Gaussian in consent
-// are fused by the Bayesian product, the others are kept side by side
-// (the additive update of RatSLAM's pose cells).
+// Inspired Filter Paradigm for Appearance-Based SLAM", TU Chemnitz): the
+// belief is a weighted mixture of Gaussians over (x, y, theta); a prior and
+// an evidence Gaussian in consent are fused by the Bayesian product with the
+// sum of their weights, the others are kept side by side with theirs (the
+// additive update of RatSLAM's pose cells). A hypothesis without support
+// fades because the rescaling after each vote for another shrinks it.
 //
-// Choices where the paper is silent (section IV, Algorithm IV.1):
+// Choices where the paper is silent (section IV, Algorithm IV.1). It gives
+// no parameter values: the defaults below are ours.
 // - Prediction moves every Gaussian by the unicycle model (theta first, then
 //   x, y along the new heading) and adds process noise: variances per metre
 //   and per radian of motion, and per second (the paper gives no values).
@@ -24,8 +26,9 @@
 //   original prior and evidence (a prior in consent with two evidences
 //   counts in both). INCORPORATE fuses the new Gaussian with the existing
 //   posterior of the smallest consent below the threshold (ties: the
-//   earlier one), takes the result out and incorporates it again until it
-//   consents with none, so no two posteriors are in consent.
+//   earlier one); the product takes that posterior's place and is checked
+//   against the others again until it consents with none, so no two
+//   posteriors are in consent.
 // - Consent is "d < consent_threshold" (strict). RESCALE_AND_PRUNE divides
 //   the weights by their sum, drops those below min_weight (the heaviest is
 //   always kept), keeps the max_hypotheses heaviest and divides again. The
