@@ -1,5 +1,7 @@
 #include "slam/cuf.h"
 
+#include "slam/angles.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,7 +26,7 @@ void checkPositive(const std::string& where, const char* key, double value, doub
 // b - a with the theta difference wrapped.
 Eigen::Vector3d difference(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   Eigen::Vector3d d = b - a;
-  d.z() = CausalUpdateFilter::wrapAngle(d.z());
+  d.z() = wrapAngle(d.z());
   return d;
 }
 
@@ -63,11 +65,6 @@ CausalUpdateFilter::CausalUpdateFilter(const CufOptions& options) : options_(opt
   mixture_.push_back(start);
   posteriors_.reserve(static_cast<size_t>(options_.max_hypotheses) + 2);
   evidence_.resize(1);
-}
-
-double CausalUpdateFilter::wrapAngle(double angle) {
-  const double a = std::remainder(angle, 2.0 * kPi);  // [-pi, pi]
-  return a <= -kPi ? a + 2.0 * kPi : a;
 }
 
 double CausalUpdateFilter::consent(const CufGaussian& a, const CufGaussian& b) {

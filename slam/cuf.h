@@ -150,8 +150,6 @@ class CausalUpdateFilter final : public Backend {
   static double consent(const CufGaussian& a, const CufGaussian& b);
   /// The Bayesian product of a and b (normalised), weight a + b, theta wrapped.
   static CufGaussian fuse(const CufGaussian& a, const CufGaussian& b);
-  /// The angle in (-pi, pi].
-  static double wrapAngle(double angle);
 
  private:
   void incorporate(CufGaussian g);

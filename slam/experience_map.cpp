@@ -10,14 +10,6 @@ namespace ratvision::slam {
 
 constexpr double kPi = std::numbers::pi;
 
-double wrapAngle(double a) {
-  if (!std::isfinite(a)) return a;
-  a = std::remainder(a, 2 * kPi);  // [-pi, pi]
-  return a <= -kPi ? a + 2 * kPi : a;
-}
-
-double angleDelta(double a, double b) { return wrapAngle(b - a); }
-
 std::string toString(MapAction action) {
   switch (action) {
     case MapAction::kNone: return "none";

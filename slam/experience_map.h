@@ -14,6 +14,7 @@
 
 #include "common/options.h"
 #include "common/types.h"
+#include "slam/angles.h"
 #include "slam/backend.h"
 
 namespace ratvision::slam {
@@ -98,10 +99,5 @@ class ExperienceMap {
   // Odometry integrated since the current experience (OpenRatSLAM's accum_delta_*).
   double accum_x_ = 0.0, accum_y_ = 0.0, accum_facing_ = 0.0, accum_time_s_ = 0.0;
 };
-
-/// Angle wrapped to (-pi, pi], as OpenRatSLAM clips it.
-double wrapAngle(double a);
-/// The signed turn from a to b, wrapped to (-pi, pi].
-double angleDelta(double a, double b);
 
 }  // namespace ratvision::slam

@@ -16,6 +16,7 @@
 #include <Eigen/LU>
 
 #include "common/error.h"
+#include "slam/angles.h"
 #include "slam/cuf.h"
 
 namespace ratvision::slam {
@@ -106,14 +107,14 @@ TEST(CufFusion, EqualsTheInformationFormAndIsSymmetric) {
 // ---------------------------------------------------------------- angles
 
 TEST(CufWrap, WrapAngleLandsInTheHalfOpenInterval) {
-  EXPECT_DOUBLE_EQ(Filter::wrapAngle(kPi), kPi);
-  EXPECT_DOUBLE_EQ(Filter::wrapAngle(-kPi), kPi);
-  EXPECT_DOUBLE_EQ(Filter::wrapAngle(3 * kPi), kPi);
-  EXPECT_NEAR(Filter::wrapAngle(2 * kPi + 0.5), 0.5, 1e-12);
-  EXPECT_NEAR(Filter::wrapAngle(-2 * kPi - 0.5), -0.5, 1e-12);
-  EXPECT_NEAR(Filter::wrapAngle(kPi + 0.1), -kPi + 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(wrapAngle(kPi), kPi);
+  EXPECT_DOUBLE_EQ(wrapAngle(-kPi), kPi);
+  EXPECT_DOUBLE_EQ(wrapAngle(3 * kPi), kPi);
+  EXPECT_NEAR(wrapAngle(2 * kPi + 0.5), 0.5, 1e-12);
+  EXPECT_NEAR(wrapAngle(-2 * kPi - 0.5), -0.5, 1e-12);
+  EXPECT_NEAR(wrapAngle(kPi + 0.1), -kPi + 0.1, 1e-12);
   for (double a = -20.0; a < 20.0; a += 0.37) {
-    const double w = Filter::wrapAngle(a);
+    const double w = wrapAngle(a);
     EXPECT_GT(w, -kPi);
     EXPECT_LE(w, kPi);
     EXPECT_NEAR(std::remainder(w - a, 2 * kPi), 0.0, 1e-12);
@@ -605,7 +606,7 @@ TEST(CufLongRun, DrivingWithoutRecognitionStaysFiniteAndTheHeadingVarianceGrows)
   for (uint32_t t = 0; t < 100000; ++t) {
     const double v = 10.0, w = 0.3 * std::sin(t * 0.001);
     f.step(frame(t, t % 3 ? matching::kBlankTemplate : t, t % 3 == 0, v, w, 0.1));
-    theta = Filter::wrapAngle(theta + w * 0.1);
+    theta = wrapAngle(theta + w * 0.1);
     x += v * 0.1 * std::cos(theta);
     y += v * 0.1 * std::sin(theta);
     if (t % 1000 == 0) {
