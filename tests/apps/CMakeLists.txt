@@ -12,3 +12,8 @@ ratvision_add_test(bad_input_test SOURCES bad_input_test.cpp DEPS opencv_core op
 target_compile_definitions(bad_input_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(bad_input_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(bad_input_test ratvision)
+
+ratvision_add_test(slam_cli_test SOURCES slam_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(slam_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(slam_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(slam_cli_test ratvision)

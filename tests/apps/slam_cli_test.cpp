@@ -1,0 +1,155 @@
+// End-to-end tests of `ratvision slam`: the run folder, the same bytes from
+// the same inputs, a replay of a recorded run, bad input, and maps that stay
+// finite on degenerate input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/apps/cli_support.h"
+
+namespace {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using namespace ratvision::testing;
+
+const char* const kRunFiles[] = {"experiences.csv", "links.csv", "poses.csv", "replay.csv", "map.png", "posecells.png"};
+
+// A small synthetic world (160 x 120) on disk, and its options file.
+const fs::path& smallWorldConfig() {
+  static const fs::path cfg = [] {
+    fs::path p = tmpRoot() / "slam_world.json";
+    std::ofstream(p) << R"({"width": 160, "height": 120})";
+    return p;
+  }();
+  return cfg;
+}
+
+const fs::path& intensityConfig() {
+  static const fs::path cfg = [] {
+    fs::path p = tmpRoot() / "intensity.json";
+    std::ofstream(p) << R"({"descriptor": "intensity_profile", "options": {}, "source": "test"})";
+    return p;
+  }();
+  return cfg;
+}
+
+// One slam run on the small world with the intensity profile, both back ends.
+fs::path slamRun(const std::string& name) {
+  const fs::path out = fresh(name);
+  const Result r = run("slam --quiet --synth-config " + smallWorldConfig().string() + " --config " +
+                       intensityConfig().string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  return out;
+}
+
+Json withoutTimings(Json j) {
+  for (const char* k : {"created", "total_seconds", "command_line"}) j.erase(k);
+  for (auto& run : j["runs"]) run.erase("timings");
+  return j;
+}
+
+TEST(SlamCli, WritesOneFolderPerDescriptorAndBackEndAndTheSameBytesTwice) {
+  const fs::path a = slamRun("slam_a"), b = slamRun("slam_b");
+  const Json ja = Json::parse(slurp(a / "results.json"));
+  ASSERT_EQ(ja["runs"].size(), 2u);
+  for (const auto& run : ja["runs"]) {
+    EXPECT_EQ(run["descriptor"], "intensity");  // the config file's name
+    for (const char* k : {"loop_closures", "lc_tp", "lc_fp", "lc_precision", "lc_recall", "experiences", "links",
+                          "ate_rmse_m", "ate_max_m"}) {
+      EXPECT_TRUE(run["map"].contains(k)) << k;
+    }
+    for (const char* k : {"loop_closures", "lc_tp", "lc_fp", "lc_precision", "lc_recall"})
+      EXPECT_TRUE(run["front_end"].contains(k)) << k;
+    const fs::path folder = a / run["folder"].get<std::string>();
+    for (const char* f : kRunFiles) {
+      ASSERT_TRUE(fs::exists(folder / f)) << folder / f;
+      EXPECT_EQ(slurp(folder / f), slurp(b / run["folder"].get<std::string>() / f)) << f;
+    }
+  }
+  EXPECT_EQ(ja["runs"][0]["backend"], "posecells");
+  EXPECT_EQ(ja["runs"][1]["backend"], "cuf");
+  EXPECT_EQ(withoutTimings(ja), withoutTimings(Json::parse(slurp(b / "results.json"))));
+}
+
+TEST(SlamCli, AReplayOfARecordedRunWritesTheSameMap) {
+  const fs::path a = slamRun("slam_recorded");
+  const fs::path world = fresh("slam_world_files");
+  ASSERT_EQ(run("synth --quiet --out " + world.string() + " --config " + smallWorldConfig().string()).status, 0);
+  const Json ja = Json::parse(slurp(a / "results.json"));
+  for (const auto& run_json : ja["runs"]) {
+    const std::string folder = run_json["folder"].get<std::string>();
+    const fs::path out = fresh("slam_replayed");
+    const Result r = run("slam --quiet --replay " + (a / folder / "replay.csv").string() + " --backend " +
+                         run_json["backend"].get<std::string>() + " --gt-positions " +
+                         (world / "poses.csv").string() + " --gt-radius 0.5 --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Json jr = Json::parse(slurp(out / "results.json"));
+    const fs::path replayed = out / jr["runs"][0]["folder"].get<std::string>();
+    for (const char* f : kRunFiles) EXPECT_EQ(slurp(replayed / f), slurp(a / folder / f)) << folder << "/" << f;
+    EXPECT_EQ(jr["runs"][0]["map"], run_json["map"]);
+  }
+}
+
+// Every coordinate of experiences.csv and poses.csv is a finite number.
+void expectFinite(const fs::path& folder) {
+  for (const char* f : {"experiences.csv", "poses.csv"}) {
+    const std::string text = slurp(folder / f);
+    EXPECT_EQ(text.find("nan"), std::string::npos) << f;
+    EXPECT_EQ(text.find("inf"), std::string::npos) << f;
+  }
+}
+
+TEST(SlamCli, LongStationaryAndUnrecognisedSequencesKeepTheMapFinite) {
+  // 3000 frames standing still at template 0; 3000 frames driving and
+  // turning with a new template at every frame; 3000 blank frames driving.
+  std::string still = "frame,template,vtrans,vrot\n", fresh_views = still, blank = still;
+  for (int f = 0; f < 3000; ++f) {
+    still += std::to_string(f) + ",0,0,0\n";
+    fresh_views += std::to_string(f) + "," + std::to_string(f) + ",1.5,0.3\n";
+    blank += std::to_string(f) + (f == 0 ? ",0" : ",blank") + ",2,-0.2\n";
+  }
+  for (const auto& [name, text] : {std::pair{"still", still}, {"views", fresh_views}, {"blank", blank}}) {
+    const fs::path file = writeFile(std::string("replay_") + name + ".csv", text);
+    const fs::path out = fresh(std::string("slam_") + name);
+    const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+    const Json j = Json::parse(slurp(out / "results.json"));
+    for (const auto& run_json : j["runs"]) expectFinite(out / run_json["folder"].get<std::string>());
+  }
+}
+
+TEST(SlamCli, BadInputIsOneLineNamingItAndLeavesNoFolder) {
+  const std::string header = "frame,template,vtrans,vrot\n";
+  const fs::path jump = writeFile("jump.csv", header + "0,0,0,0\n1,1,0,0\n2,3,0,0\n");
+  const fs::path nan_odo = writeFile("nan.csv", header + "0,0,0,0\n1,0,nan,0\n");
+  const fs::path bad_corr = writeFile("bad_corr.json", R"({"experience_map": {"exp_correction": 1.5}})");
+  struct Case {
+    std::string args;
+    int status;
+    std::string names;
+  };
+  const Case cases[] = {
+      {"--replay " + jump.string(), 4, jump.string() + ":4: template 3"},
+      {"--replay " + nan_odo.string(), 4, nan_odo.string() + ":3: odometry is not finite"},
+      {"--replay " + jump.string() + " --slam-config " + bad_corr.string(), 3, "exp_correction"},
+      {"--backend kalman", 2, "posecells,cuf"},
+      {"--slam-preset nope", 3, "unknown back-end preset 'nope'"},
+      {"--odometry synthetic --images " + tmpRoot().string() + " --gt x.csv", 3, "--odometry synthetic"},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = fresh("slam_bad");
+    const Result r = run("slam --quiet " + c.args + " --out " + out.string());
+    EXPECT_EQ(r.status, c.status) << c.args << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
+
+}  // namespace
