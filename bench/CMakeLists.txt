@@ -12,3 +12,9 @@ ratvision_add_bench(bench_descriptors ratvision::descriptors ratvision::datasets
 ratvision_add_bench(bench_ft ratvision::descriptors)
 ratvision_add_bench(bench_gabor ratvision::descriptors)
 ratvision_add_bench(bench_orb ratvision::eval)
+
+# A plain executable, not Google Benchmark: odometry drift on the synthetic
+# world as a markdown table (docs/odometry.md).
+add_executable(odometry_drift odometry_drift.cpp)
+target_link_libraries(odometry_drift PRIVATE ratvision::odometry ratvision::eval ratvision::datasets)
+ratvision_set_warnings(odometry_drift)
