@@ -1,17 +1,13 @@
 #pragma once
 
-// Headings in radians, as OpenRatSLAM clips them: (-pi, pi].
+// Headings in radians, wrapped as OpenRatSLAM clips them: (-pi, pi]. The
+// one wrapAngle is odometry's (it sits below slam).
 
-#include <cmath>
-#include <numbers>
+#include "odometry/odometry.h"
 
 namespace ratvision::slam {
 
-/// The angle wrapped to (-pi, pi].
-inline double wrapAngle(double angle) {
-  const double a = std::remainder(angle, 2.0 * std::numbers::pi);  // [-pi, pi]
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
+using odometry::wrapAngle;
 
 /// The signed turn from a to b, wrapped to (-pi, pi].
 inline double angleDelta(double a, double b) { return wrapAngle(b - a); }
