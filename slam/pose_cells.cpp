@@ -15,6 +15,14 @@ constexpr int kCellsToAverage = 3;  // find_best's window: the best cell +- 3 in
 constexpr int64_t kMaxCells = int64_t{1} << 26;
 constexpr int kMaxCube = 255;  // pc_w_e_dim, pc_w_i_dim at most
 
+bool haveAvx512() {
+  static const bool have = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
+  return have;
+}
+
 int wrap(int i, int dim) {
   const int m = i % dim;
   return m < 0 ? m + dim : m;
@@ -111,12 +119,13 @@ void PoseCellOptions::check(const std::string& where) const {
 
 // ---------------------------------------------------------------- activity
 
-PoseCellActivity::PoseCellActivity(const PoseCellOptions& o)
+PoseCellActivity::PoseCellActivity(const PoseCellOptions& o, PoseCellKernel kernel)
     : dim_xy_(o.pc_dim_xy),
       dim_th_(o.pc_dim_th),
       e_dim_(o.pc_w_e_dim),
       i_dim_(o.pc_w_i_dim),
       global_inhib_(o.pc_global_inhib),
+      avx512_(kernel == PoseCellKernel::kAuto && haveAvx512()),
       excite_weights_(gaussianCube(o.pc_w_e_dim, o.pc_w_e_var)),
       inhibit_weights_(gaussianCube(o.pc_w_i_dim, o.pc_w_i_var)),
       excite_wrap_xy_(wrapTable(o.pc_dim_xy, o.pc_w_e_dim)),
@@ -250,14 +259,6 @@ RATVISION_AVX512 inline void addBlockAvx512(double* const* rows, const double* v
   for (int dy = 0; dy < kDim; ++dy) _mm512_mask_storeu_pd(rows[dy], m, acc[dy]);
 }
 
-bool haveAvx512() {
-  static const bool have = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") != 0;
-  }();
-  return have;
-}
-
 template <int kDim, bool kAvx512>
 __attribute__((always_inline)) inline void scatterColumns(const ScatterJob& job) {
   const int dim = kDim > 0 ? kDim : job.dim;
@@ -338,7 +339,7 @@ void PoseCellActivity::scatter(const std::vector<double>& weights, int dim, cons
     }
   }
   job.first.push_back(static_cast<int>(job.source.size()));
-  if ((dim == 3 || dim == 5 || dim == 7) && haveAvx512()) {
+  if ((dim == 3 || dim == 5 || dim == 7) && avx512_) {
     scatterColumnsAvx512(job);
   } else if (dim == 5) {
     scatterColumns<5, false>(job);
@@ -607,8 +608,8 @@ const PoseCellOptions& checked(const PoseCellOptions& o) {
 }
 }  // namespace
 
-PoseCellNetwork::PoseCellNetwork(const PoseCellOptions& options)
-    : options_(checked(options)), activity_(options_) {
+PoseCellNetwork::PoseCellNetwork(const PoseCellOptions& options, PoseCellKernel kernel)
+    : options_(checked(options)), activity_(options_, kernel) {
   // OpenRatSLAM starts with one active cell in the middle.
   best_.x = std::floor(options_.pc_dim_xy / 2.0);
   best_.y = std::floor(options_.pc_dim_xy / 2.0);

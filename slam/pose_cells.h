@@ -77,6 +77,10 @@ struct PoseCellOptions {
   void check(const std::string& where) const;
 };
 
+/// The arithmetic kernel of local excitation and inhibition: AVX-512 where
+/// the CPU has it, else portable code. Both give the same bits.
+enum class PoseCellKernel { kAuto, kPortable };
+
 /// The activity of the cells, dense in memory (theta-major, then y, then x,
 /// as OpenRatSLAM lays it out) but visited only at the x, y and theta
 /// coordinates that may hold activity. Each operation is one of OpenRatSLAM's
@@ -84,7 +88,7 @@ struct PoseCellOptions {
 class PoseCellActivity {
  public:
   /// All cells zero. `options` must have passed check().
-  explicit PoseCellActivity(const PoseCellOptions& options);
+  explicit PoseCellActivity(const PoseCellOptions& options, PoseCellKernel kernel = PoseCellKernel::kAuto);
 
   int dimXy() const { return dim_xy_; }
   int dimTh() const { return dim_th_; }
@@ -133,6 +137,7 @@ class PoseCellActivity {
   int e_dim_;
   int i_dim_;
   double global_inhib_;
+  bool avx512_;
   std::vector<double> excite_weights_;  // (dz * dim + dy) * dim + dx
   std::vector<double> inhibit_weights_;
   std::vector<int> excite_wrap_xy_, inhibit_wrap_xy_;  // [o] = (o - half) mod dim_xy
@@ -148,7 +153,7 @@ class PoseCellActivity {
 /// per template remembering where it was learnt and its decay.
 class PoseCellNetwork final : public Backend {
  public:
-  explicit PoseCellNetwork(const PoseCellOptions& options);
+  explicit PoseCellNetwork(const PoseCellOptions& options, PoseCellKernel kernel = PoseCellKernel::kAuto);
   std::string name() const override { return "posecells"; }
   /// One frame (see the top of this file). Throws an input error, before
   /// changing anything, for non-finite odometry, a negative dt or a template
