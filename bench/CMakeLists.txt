@@ -12,3 +12,4 @@ ratvision_add_bench(bench_descriptors ratvision::descriptors ratvision::datasets
 ratvision_add_bench(bench_ft ratvision::descriptors)
 ratvision_add_bench(bench_gabor ratvision::descriptors)
 ratvision_add_bench(bench_orb ratvision::eval)
+ratvision_add_bench(bench_posecells ratvision::slam)

@@ -455,15 +455,18 @@ void meanShift(const PoseCellActivity& a, int x0, int y0, double& dx, double& dy
 TEST(PoseCellActivity, TranslationMovesEachLayerAlongItsHeadingAcrossTheSeams) {
   // OpenRatSLAM's heading convention: layer t moves along (sin a, cos a)
   // in (x, y), a = t * 2 pi / 36; backwards for a negative speed.
-  for (const int x0 : {10, 20, 0}) {
+  // Off the middle row and column too, where a mirrored layer would
+  // read the same cells as a turned one.
+  for (const auto& [x0, y0] : {std::pair{10, 10}, {20, 4}, {0, 13}, {6, 0}}) {
     for (int t = 0; t < 36; ++t) {
       for (const double v : {0.3, -0.3, 0.9}) {
-        SCOPED_TRACE("x0 " + std::to_string(x0) + " layer " + std::to_string(t) + " v " + std::to_string(v));
+        SCOPED_TRACE("x0 " + std::to_string(x0) + " y0 " + std::to_string(y0) + " layer " + std::to_string(t) +
+                     " v " + std::to_string(v));
         PoseCellActivity a(defaults());
-        a.add(x0, 10, t, 1.0);
+        a.add(x0, y0, t, 1.0);
         a.translate(v);
         double dx, dy, total;
-        meanShift(a, x0, 10, dx, dy, total);
+        meanShift(a, x0, y0, dx, dy, total);
         const double h = t * 2 * kPi / 36;
         EXPECT_NEAR(dx, v * std::sin(h), 1e-12);
         EXPECT_NEAR(dy, v * std::cos(h), 1e-12);
@@ -580,6 +583,12 @@ TEST(PoseCellActivity, FindBestIsTheCircularMeanAroundTheMostActiveCell) {
   ASSERT_TRUE(far.findBest(best));
   EXPECT_NEAR(best.x, 10.0, 1e-12);
 
+  PoseCellActivity tie(defaults());  // equal maxima far apart: the first in index order wins
+  tie.add(12, 5, 7, 0.5);
+  tie.add(2, 5, 7, 0.5);
+  ASSERT_TRUE(tie.findBest(best));
+  EXPECT_NEAR(best.x, 2.0, 1e-12);
+
   PoseCellActivity empty(defaults());
   best = {1, 2, 3};
   EXPECT_FALSE(empty.findBest(best));
@@ -676,6 +685,7 @@ TEST(PoseCellNetwork, RecognisedTemplatesInjectWithDecayExceptTheTenNewest) {
       {1, 1 + energy(1.0), 2.85},    // another template; template 0 recovers
       {2, 1.0, 2.8},                 // 2 >= 12 - 10: one of the ten newest
       {11, 1.0, 2.75},
+      {1, 1 + energy(1.0), 2.7},
   };
   for (const Expect& e : expected) {
     net.step(frame(f++, e.id, false));
@@ -685,6 +695,11 @@ TEST(PoseCellNetwork, RecognisedTemplatesInjectWithDecayExceptTheTenNewest) {
       EXPECT_NEAR(net.templateDecay(e.id), e.id == 0 ? e.decay : 1.0, 1e-12);
     }
   }
+  // 34 more views take template 0 from 2.7 down to 1.0, where it stays.
+  for (int i = 0; i < 40; ++i) net.step(frame(f++, i % 2 == 0 ? 5 : 6, false));
+  EXPECT_EQ(net.templateDecay(0), 1.0);
+  net.step(frame(f++, 0, false));
+  EXPECT_NEAR(sumOf(net.activity()), 1 + energy(1.0), 1e-12);
 }
 
 TEST(PoseCellNetwork, WithFewerThanTenTemplatesEvenTheNewestInjects) {
