@@ -5,7 +5,10 @@
 #include <limits>
 #include <numbers>
 
+#if defined(__x86_64__)
 #include <immintrin.h>
+#define RATVISION_POSECELLS_AVX512 1
+#endif
 
 namespace ratvision::slam {
 namespace {
@@ -16,11 +19,15 @@ constexpr int64_t kMaxCells = int64_t{1} << 26;
 constexpr int kMaxCube = 255;  // pc_w_e_dim, pc_w_i_dim at most
 
 bool haveAvx512() {
+#ifdef RATVISION_POSECELLS_AVX512
   static const bool have = [] {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx512f") != 0;
   }();
   return have;
+#else
+  return false;
+#endif
 }
 
 int wrap(int i, int dim) {
@@ -80,10 +87,6 @@ struct QuarterTurn {
   }
 };
 
-void checkPositive(const std::string& where, const char* key, double v, double lo, double hi) {
-  checkRange(where, key, v, lo, hi);
-}
-
 }  // namespace
 
 void PoseCellOptions::check(const std::string& where) const {
@@ -107,9 +110,9 @@ void PoseCellOptions::check(const std::string& where) const {
                 std::to_string(pc_dim_th) + " give " + std::to_string(cells) + " cells; at most " +
                 std::to_string(kMaxCells));
   }
-  checkPositive(where, "pc_w_e_var", pc_w_e_var, 1e-6, 1e6);
-  checkPositive(where, "pc_w_i_var", pc_w_i_var, 1e-6, 1e6);
-  checkPositive(where, "pc_cell_x_size", pc_cell_x_size, 1e-9, 1e9);
+  checkRange(where, "pc_w_e_var", pc_w_e_var, 1e-6, 1e6);
+  checkRange(where, "pc_w_i_var", pc_w_i_var, 1e-6, 1e6);
+  checkRange(where, "pc_cell_x_size", pc_cell_x_size, 1e-9, 1e9);
   constexpr double kMax = std::numeric_limits<double>::max();
   checkRange(where, "pc_global_inhib", pc_global_inhib, 0.0, 1.0);
   checkRange(where, "pc_vt_inject_energy", pc_vt_inject_energy, 0.0, kMax);
@@ -240,12 +243,20 @@ void addBlock(double* const* rows, const double* v, const int* weight, int n, co
   }
 }
 
+#ifdef RATVISION_POSECELLS_AVX512
 // The same with each row in one 8-lane register (dim <= 8). Per lane a
 // multiply, then an add: the scalar arithmetic, never fused.
+#if defined(__clang__)
+#define RATVISION_AVX512 __attribute__((target("avx512f")))
+#else
 #define RATVISION_AVX512 __attribute__((target("avx512f"), optimize("fp-contract=off")))
+#endif
 template <int kDim>
 RATVISION_AVX512 inline void addBlockAvx512(double* const* rows, const double* v, const int* weight, int n,
                                             const double* w) {
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
   constexpr __mmask8 m = static_cast<__mmask8>((1u << kDim) - 1);
   __m512d acc[kDim];
   for (int dy = 0; dy < kDim; ++dy) acc[dy] = _mm512_maskz_loadu_pd(m, rows[dy]);
@@ -258,6 +269,8 @@ RATVISION_AVX512 inline void addBlockAvx512(double* const* rows, const double* v
   }
   for (int dy = 0; dy < kDim; ++dy) _mm512_mask_storeu_pd(rows[dy], m, acc[dy]);
 }
+
+#endif
 
 template <int kDim, bool kAvx512>
 __attribute__((always_inline)) inline void scatterColumns(const ScatterJob& job) {
@@ -299,8 +312,10 @@ __attribute__((always_inline)) inline void scatterColumns(const ScatterJob& job)
               for (int dx = 0; dx < dim; ++dx) rows[dy][job.wrap_xy[x + dx]] += v[k] * wk[dy * dim + dx];
             }
           }
+#ifdef RATVISION_POSECELLS_AVX512
         } else if constexpr (kAvx512) {
           addBlockAvx512<kDim>(rows, v.data() + b, job.weight.data() + b, n, job.weights);
+#endif
         } else {
           addBlock<kDim>(rows, v.data() + b, job.weight.data() + b, n, job.weights, dim);
         }
@@ -309,6 +324,7 @@ __attribute__((always_inline)) inline void scatterColumns(const ScatterJob& job)
   }
 }
 
+#ifdef RATVISION_POSECELLS_AVX512
 RATVISION_AVX512 void scatterColumnsAvx512(const ScatterJob& job) {
   if (job.dim == 5) {
     scatterColumns<5, true>(job);
@@ -319,6 +335,7 @@ RATVISION_AVX512 void scatterColumnsAvx512(const ScatterJob& job) {
   }
 }
 #undef RATVISION_AVX512
+#endif
 
 }  // namespace
 
@@ -339,9 +356,13 @@ void PoseCellActivity::scatter(const std::vector<double>& weights, int dim, cons
     }
   }
   job.first.push_back(static_cast<int>(job.source.size()));
+#ifdef RATVISION_POSECELLS_AVX512
   if ((dim == 3 || dim == 5 || dim == 7) && avx512_) {
     scatterColumnsAvx512(job);
-  } else if (dim == 5) {
+    return;
+  }
+#endif
+  if (dim == 5) {
     scatterColumns<5, false>(job);
   } else if (dim == 7) {
     scatterColumns<7, false>(job);
