@@ -5,6 +5,12 @@
 #include <limits>
 #include <numbers>
 
+// Bit-exact sums need every multiply rounded before its add: no fused
+// multiply-add (GCC: the optimize attribute on the AVX-512 code below).
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #define RATVISION_POSECELLS_AVX512 1
@@ -254,9 +260,6 @@ void addBlock(double* const* rows, const double* v, const int* weight, int n, co
 template <int kDim>
 RATVISION_AVX512 inline void addBlockAvx512(double* const* rows, const double* v, const int* weight, int n,
                                             const double* w) {
-#if defined(__clang__)
-#pragma clang fp contract(off)
-#endif
   constexpr __mmask8 m = static_cast<__mmask8>((1u << kDim) - 1);
   __m512d acc[kDim];
   for (int dy = 0; dy < kDim; ++dy) acc[dy] = _mm512_maskz_loadu_pd(m, rows[dy]);
