@@ -23,10 +23,11 @@
 //   pc_dim_th: heading 0 moves towards +y, a quarter turn towards +x.
 // - Path integration spreads each cell over at most one neighbour in x and
 //   y: vtrans * dt / pc_cell_x_size above 1 gives negative weights.
-// - Path integration loses the share of a corner cell of the x-y plane that
-//   wraps diagonally through the opposite seam corner (at most the two
-//   corners that the layer's heading leaves through); the next
-//   normalisation restores the total.
+// - Path integration loses the share that a corner cell of the x-y plane
+//   passes across a seam to the adjacent corner, when that corner is the
+//   first cell of the layer turned for its heading (OpenRatSLAM folds the far
+//   row and column back except their ends); the next normalisation restores
+//   the total.
 // - A recognised template injects unless it is one of the 10 most recently
 //   learnt; while fewer than 10 templates exist every template injects
 //   (OpenRatSLAM's unsigned `size - 10` wraps around).
