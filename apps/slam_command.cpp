@@ -13,25 +13,14 @@
 #include "common/output_folder.h"
 #include "eval/run_folder.h"
 #include "eval/slam_run.h"
+#include "odometry/odometry_sources.h"
+#include "odometry/visual_odometry.h"
 #include "slam/backend.h"
 
 namespace ratvision::apps {
 namespace {
 
-// TEMPORARY until odometry/ lands: the synthetic world's exact motion.
-std::vector<odometry::OdometryStep> odometryFromPoses(const std::vector<Pose2>& poses, double hz) {
-  std::vector<odometry::OdometryStep> out(poses.size());
-  for (size_t t = 1; t < poses.size(); ++t) {
-    out[t].vtrans = std::hypot(poses[t].x - poses[t - 1].x, poses[t].y - poses[t - 1].y) * hz;
-    out[t].vrot = std::remainder(poses[t].theta - poses[t - 1].theta, 2 * 3.14159265358979323846) * hz;
-  }
-  return out;
-}
-
-double cameraHz(const eval::SlamSettings& s) {
-  const auto it = s.odometry.find("camera_hz");
-  return it == s.odometry.end() ? 10.0 : it->get<double>();
-}
+double cameraHz(const eval::SlamSettings& s) { return s.odometry.camera_hz; }
 
 }  // namespace
 
@@ -80,7 +69,6 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   std::vector<std::string> backends = a.backends.empty() ? slam::backendNames() : a.backends;
   std::vector<eval::DescriptorSpec> specs = replay ? std::vector<eval::DescriptorSpec>{} : namedSpecs(a.presets, a.config);
   if (!replay && specs.empty()) specs = defaultSpecs();
-  if (odometry != "synthetic" && odometry != "visual" && !replay) (void)readTextFile(odometry);  // exists and readable
 
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam")
                                    : OutputFolder(a.out, a.force, "slam");
@@ -120,10 +108,14 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     dataset = data.dataset;
     poses = data.poses;
     std::vector<odometry::OdometryStep> odo;
+    std::unique_ptr<odometry::VisualOdometry> vo;
     if (odometry == "synthetic") {
-      odo = odometryFromPoses(*data.poses, 1.0 / dt);
+      odo = odometry::fromPoses(*data.poses, dt);
+    } else if (odometry == "visual") {
+      vo = std::make_unique<odometry::VisualOdometry>(settings.odometry, settings.where + ": odometry");
+      odo.resize(data.ref->size());
     } else {
-      throwConfig("--odometry " + odometry + ": not built yet");
+      odo = odometry::loadOdometryCsv(odometry, data.ref->size(), settings.odometry.camera_hz);
     }
     dataset["odometry"] = odometry;
     eval::Posing posing;
@@ -134,6 +126,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     options.store_path = matching::parseStorePath(a.store);
     options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
     options.retrieval = false;
+    if (vo) options.frame_observer = [&](size_t f, const cv::Mat& image) { odo[f] = vo->step(image); };
     const eval::BenchmarkResult front = eval::runBenchmark(
         specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
     for (const auto& r : front.runs) {

@@ -7,6 +7,7 @@
 #include "eval/plots.h"
 #include "eval/result_files.h"
 #include "eval/run_folder.h"
+#include "eval/trajectory.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -129,7 +130,20 @@ void writeSlamRunFolder(const std::vector<SlamRun>& runs, const Json& context, c
     writePosesCsv(r.frames, sub / "poses.csv");
     writeReplayCsv(r.input, sub / "replay.csv");
     std::vector<cv::Point2d> path;
-    (void)truth;  // aligned ground truth: eval/trajectory.h (to come)
+    if (truth && r.experiences.size() >= 2) {
+      // The ground truth moved onto the map by the similarity that best maps
+      // the true positions of the experiences' frames onto the experiences.
+      std::vector<Pose2> at_experiences, map_positions;
+      for (const auto& e : r.experiences) {
+        at_experiences.push_back((*truth)[e.frame]);
+        map_positions.push_back(e.map);
+      }
+      const Similarity2 s = alignUmeyama(at_experiences, map_positions);
+      for (const auto& p : *truth) {
+        const Pose2 q = s.apply(p);
+        path.push_back({q.x, q.y});
+      }
+    }
     writePng(renderExperienceMap(r.experiences, r.links, path), sub / "map.png");
     writePng(beliefImage(r.belief), sub / "posecells.png");
   }

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "eval/trajectory.h"
 #include "slam/backend.h"
 
 namespace ratvision::eval {
@@ -50,7 +51,7 @@ SlamSettings parseSlamSettings(const Json& json, const std::string& name, const 
     if (!it->is_string()) throwConfig(where + ": key 'source' must be a string");
     s.source = it->get<std::string>();
   }
-  s.odometry = section(json, "odometry", where);
+  s.odometry = optionsFromJson<odometry::VisualOdometryOptions>(section(json, "odometry", where), where + ": odometry");
   s.posecells = section(json, "posecells", where);
   s.cuf = section(json, "cuf", where);
   s.experience_map =
@@ -173,7 +174,17 @@ MapMetrics evaluateMap(const SlamRun& run, const datasets::GroundTruth& gt, size
       std::count_if(run.frames.begin(), run.frames.end(), [](const FrameRecord& r) { return r.map.loop_closure; }));
   m.experiences = run.experiences.size();
   m.links = run.links.size();
-  (void)positions;  // ATE: eval/trajectory.h (to come)
+  if (positions && run.experiences.size() >= 2) {
+    std::vector<Pose2> estimate, truth;
+    for (const auto& e : run.experiences) {
+      if (e.frame >= positions->size()) throwInput("map: experience of frame " + std::to_string(e.frame) + " beyond the positions");
+      estimate.push_back(e.map);
+      truth.push_back((*positions)[e.frame]);
+    }
+    const TrajectoryError te = absoluteTrajectoryError(estimate, truth);
+    m.ate_rmse_m = te.rmse;
+    m.ate_max_m = te.max;
+  }
   return m;
 }
 

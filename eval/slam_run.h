@@ -16,6 +16,7 @@
 #include "datasets/ground_truth.h"
 #include "eval/metrics.h"
 #include "eval/result_files.h"
+#include "odometry/visual_odometry.h"
 #include "slam/experience_map.h"
 
 namespace ratvision::eval {
@@ -26,7 +27,7 @@ namespace ratvision::eval {
 struct SlamSettings {
   std::string name;    // preset name, or the file's stem
   std::string source;  // where the values come from
-  Json odometry = Json::object();
+  odometry::VisualOdometryOptions odometry;  // also the frame rate (camera_hz) of every odometry source
   Json posecells = Json::object();
   Json cuf = Json::object();
   slam::ExperienceMapOptions experience_map;
