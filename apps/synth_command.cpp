@@ -10,6 +10,7 @@
 #include "datasets/ground_truth.h"
 #include "datasets/synthetic_world.h"
 #include "descriptors/presets.h"
+#include "eval/slam_run.h"
 
 namespace ratvision::apps {
 namespace fs = std::filesystem;
@@ -61,6 +62,8 @@ int runPresets() {
   for (const auto& p : descriptors::builtinPresets()) {
     std::printf("%-26s %-18s %s\n", p.name.c_str(), p.descriptor.c_str(), p.source.c_str());
   }
+  std::printf("\nback-end presets (slam --slam-preset):\n");
+  for (const auto& p : eval::builtinSlamPresets()) std::printf("%-26s %s\n", p.name.c_str(), p.source.c_str());
   return 0;
 }
 

@@ -45,6 +45,7 @@ fs::path slamRun(const std::string& name) {
   const Result r = run("slam --quiet --synth-config " + smallWorldConfig().string() + " --config " +
                        intensityConfig().string() + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // --quiet: the table on stdout only
   return out;
 }
 
