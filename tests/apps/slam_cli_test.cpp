@@ -93,7 +93,15 @@ TEST(SlamCli, AReplayOfARecordedRunWritesTheSameMap) {
     const Json jr = Json::parse(slurp(out / "results.json"));
     const fs::path replayed = out / jr["runs"][0]["folder"].get<std::string>();
     for (const char* f : kRunFiles) EXPECT_EQ(slurp(replayed / f), slurp(a / folder / f)) << folder << "/" << f;
-    EXPECT_EQ(jr["runs"][0]["map"], run_json["map"]);
+    // synth writes poses.csv with 9 significant digits (%.9g), so the
+    // ATE agrees to that precision; every count is the same.
+    Json map = jr["runs"][0]["map"], want = run_json["map"];
+    for (const char* k : {"ate_rmse_m", "ate_max_m"}) {
+      EXPECT_NEAR(map[k].get<double>(), want[k].get<double>(), 1e-6) << k;
+      map.erase(k);
+      want.erase(k);
+    }
+    EXPECT_EQ(map, want);
   }
 }
 
