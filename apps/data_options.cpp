@@ -65,6 +65,27 @@ datasets::SynthOptions checkDataArgs(const DataArgs& a) {
   return so;
 }
 
+FileGroundTruth fileGroundTruth(const DataArgs& a, size_t num_frames, bool quiet, const char* command) {
+  FileGroundTruth g;
+  if (!a.gt.empty()) {
+    size_t ignored = 0;
+    g.gt = datasets::loadRevisitList(a.gt, num_frames, a.min_gap, &ignored);
+    g.description = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
+    if (ignored > 0 && !quiet) {
+      std::fprintf(userErr(), "ratvision %s: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
+                   command, ignored, a.gt.c_str(), a.min_gap);
+    }
+  } else {
+    bool has_theta = false;
+    g.poses = datasets::loadPositions(a.gt_positions, num_frames, &has_theta);
+    const double radius = a.gt_radius < 0 ? 1.0 : a.gt_radius;
+    g.gt = datasets::revisitsFromPoses(*g.poses, radius, a.min_gap, has_theta ? headingTolerance(a.gt_heading_deg) : -1.0);
+    g.description = {{"from", "positions"}, {"file", a.gt_positions}, {"radius_m", radius},
+                     {"heading_deg", has_theta ? Json(a.gt_heading_deg) : Json(nullptr)}};
+  }
+  return g;
+}
+
 LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool quiet, const char* command) {
   LoadedData d;
   const bool two = !a.ref.empty();
@@ -91,23 +112,10 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
   } else {
     d.ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
                              : datasets::openImageFolder(a.images, a.max_pixels);
-    if (!a.gt.empty()) {
-      size_t ignored = 0;
-      d.gt = datasets::loadRevisitList(a.gt, d.ref->size(), a.min_gap, &ignored);
-      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
-      if (ignored > 0 && !quiet) {
-        std::fprintf(userErr(), "ratvision %s: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
-                     command, ignored, a.gt.c_str(), a.min_gap);
-      }
-    } else {
-      bool has_theta = false;
-      d.poses = datasets::loadPositions(a.gt_positions, d.ref->size(), &has_theta);
-      const double radius = a.gt_radius < 0 ? 1.0 : a.gt_radius;
-      d.gt = datasets::revisitsFromPoses(*d.poses, radius, a.min_gap,
-                                         has_theta ? headingTolerance(a.gt_heading_deg) : -1.0);
-      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.gt_positions}, {"radius_m", radius},
-                                 {"heading_deg", has_theta ? Json(a.gt_heading_deg) : Json(nullptr)}};
-    }
+    FileGroundTruth g = fileGroundTruth(a, d.ref->size(), quiet, command);
+    d.gt = std::move(g.gt);
+    d.poses = std::move(g.poses);
+    dataset["ground_truth"] = g.description;
     dataset["posing"] = "one_sequence";
     dataset["source"] = d.ref->source();
   }

@@ -48,6 +48,16 @@ struct LoadedData {
   bool synthetic = false;
 };
 
+/// One sequence's ground truth from --gt (a revisit list) or, when that is
+/// empty, --gt-positions, for num_frames frames; `command` names the command
+/// in the warning about rows within the gap (printed unless quiet).
+struct FileGroundTruth {
+  datasets::GroundTruth gt;
+  std::optional<std::vector<Pose2>> poses;  // with --gt-positions
+  Json description;                         // results.json's "dataset.ground_truth"
+};
+FileGroundTruth fileGroundTruth(const DataArgs& args, size_t num_frames, bool quiet, const char* command);
+
 /// Opens the frames and reads or derives the ground truth; `command` names
 /// the command in warnings (printed unless quiet).
 LoadedData loadData(const DataArgs& args, const datasets::SynthOptions& synth, bool quiet, const char* command);

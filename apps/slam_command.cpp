@@ -18,11 +18,6 @@
 #include "slam/backend.h"
 
 namespace ratvision::apps {
-namespace {
-
-double cameraHz(const eval::SlamSettings& s) { return s.odometry.camera_hz; }
-
-}  // namespace
 
 void addSlamCommand(CLI::App& app, SlamArgs& a) {
   CLI::App* c = app.add_subcommand(
@@ -72,7 +67,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
 
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam")
                                    : OutputFolder(a.out, a.force, "slam");
-  const double dt = 1.0 / cameraHz(settings);
+  const double dt = 1.0 / settings.odometry.camera_hz;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<eval::SlamRun> runs;
   Json dataset;
@@ -82,19 +77,12 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     const std::vector<eval::ReplayRow> rows = eval::readReplayCsv(a.replay);
     datasets::GroundTruth gt(rows.size(), rows.size());
     dataset = {{"posing", "one_sequence"}, {"source", a.replay}, {"replay", true}};
-    bool scored = false;
-    if (!a.data.gt.empty()) {
-      gt = datasets::loadRevisitList(a.data.gt, rows.size(), a.data.min_gap, nullptr);
-      dataset["ground_truth"] = {{"from", "match_list"}, {"file", a.data.gt}};
-      scored = true;
-    } else if (!a.data.gt_positions.empty()) {
-      bool has_theta = false;
-      poses = datasets::loadPositions(a.data.gt_positions, rows.size(), &has_theta);
-      const double radius = a.data.gt_radius < 0 ? 1.0 : a.data.gt_radius;
-      gt = datasets::revisitsFromPoses(*poses, radius, a.data.min_gap,
-                                       has_theta && a.data.gt_heading_deg >= 0 ? a.data.gt_heading_deg * 3.14159265358979323846 / 180.0 : -1.0);
-      dataset["ground_truth"] = {{"from", "positions"}, {"file", a.data.gt_positions}, {"radius_m", radius}};
-      scored = true;
+    const bool scored = !a.data.gt.empty() || !a.data.gt_positions.empty();
+    if (scored) {
+      FileGroundTruth g = fileGroundTruth(a.data, rows.size(), a.quiet, "slam");
+      gt = std::move(g.gt);
+      poses = std::move(g.poses);
+      dataset["ground_truth"] = g.description;
     }
     for (const auto& backend : backends) {
       eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap);
