@@ -143,7 +143,8 @@ RetrievalMetrics evaluateRetrieval(const std::vector<QueryMatches>& matches,
 }
 
 LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
-                                 const datasets::GroundTruth& gt, size_t min_gap) {
+                                 const datasets::GroundTruth& gt, size_t min_gap,
+                                 std::vector<LoopClaim>* claims) {
   // Frames ascend; a frame may be missing (skipped as undecodable), and a
   // missing frame is neither expected nor assigned to any template.
   size_t n = 0;  // frames 0..n-1 (the largest frame, even if out of order)
@@ -197,6 +198,7 @@ LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
       }
     }
     (correct ? m.tp : m.fp)++;
+    if (claims) claims->push_back({frame, e.template_id, it->second, correct});
   }
   // A true claim always has a reachable pair, so it is one of the expected frames.
   m.fn = m.expected - m.tp;

@@ -57,6 +57,15 @@ struct LearningMetrics {
   size_t templates = 0;
 };
 
+/// One loop-closure claim of learning mode: a frame that matched a template
+/// made more than min_gap frames earlier.
+struct LoopClaim {
+  uint32_t frame = 0;
+  uint32_t template_id = 0;
+  uint32_t template_frame = 0;  // the frame that made the template
+  bool correct = false;         // an earlier ground-truth pair of the frame has the template
+};
+
 /// Loop-closure claims of learning mode against one-sequence ground truth
 /// (query = later frame, ref = earlier frame) with minimum frame gap.
 /// Events come in ascending frame order; a frame may be missing (skipped as
@@ -66,7 +75,9 @@ struct LearningMetrics {
 /// Throws an input error when frames do not ascend, a new
 /// template reuses an id, a match names an unknown template, or the ground
 /// truth has fewer than N frames.
+/// When claims is given, every claim is appended to it in frame order.
 LearningMetrics evaluateLearning(const std::vector<matching::LearningEvent>& events,
-                                 const datasets::GroundTruth& gt, size_t min_gap);
+                                 const datasets::GroundTruth& gt, size_t min_gap,
+                                 std::vector<LoopClaim>* claims = nullptr);
 
 }  // namespace ratvision::eval

@@ -52,6 +52,19 @@ void writePosesCsv(const std::vector<FrameRecord>& frames, const fs::path& path)
   writeFileAtomic(path, out);
 }
 
+// loop_closures.csv: frame,experience,experience_frame,correct,distance_m,
+// one row per loop closure of the map; correct is empty when the run has no
+// ground truth, distance_m when it has no positions.
+void writeLoopClosuresCsv(const MapMetrics& map, const fs::path& path) {
+  std::string out = "frame,experience,experience_frame,correct,distance_m\n";
+  for (const MapClaim& c : map.claims) {
+    out += std::to_string(c.claim.frame) + ',' + std::to_string(c.claim.template_id) + ',' +
+           std::to_string(c.claim.template_frame) + ',' + (map.scored ? (c.claim.correct ? "1" : "0") : "") + ',' +
+           (c.distance_m ? formatNumber(*c.distance_m) : std::string()) + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
 cv::Mat beliefImage(const cv::Mat1b& belief) {
   if (belief.empty()) return cv::Mat3b(1, 1, cv::Vec3b(0, 0, 0));
   const int scale = std::max(1, 400 / std::max(belief.cols, belief.rows));
@@ -128,6 +141,7 @@ void writeSlamRunFolder(const std::vector<SlamRun>& runs, const Json& context, c
     writeExperiencesCsv(r.experiences, sub / "experiences.csv");
     writeLinksCsv(r.links, sub / "links.csv");
     writePosesCsv(r.frames, sub / "poses.csv");
+    writeLoopClosuresCsv(r.map, sub / "loop_closures.csv");
     writeReplayCsv(r.input, sub / "replay.csv");
     std::vector<cv::Point2d> path;
     if (truth && r.experiences.size() >= 2) {

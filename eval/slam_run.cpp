@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "common/error.h"
 #include "common/file_io.h"
@@ -162,8 +163,18 @@ MapMetrics evaluateMap(const SlamRun& run, const datasets::GroundTruth& gt, size
     }
     events.push_back(e);
   }
-  const LearningMetrics lm = evaluateLearning(events, gt, min_gap);
+  std::vector<LoopClaim> claims;
+  const LearningMetrics lm = evaluateLearning(events, gt, min_gap, &claims);
   MapMetrics m;
+  for (const LoopClaim& c : claims) {
+    MapClaim mc{c, std::nullopt};
+    if (positions && std::max(c.frame, c.template_frame) < positions->size()) {
+      const Pose2& a = (*positions)[c.frame];
+      const Pose2& b = (*positions)[c.template_frame];
+      mc.distance_m = std::hypot(a.x - b.x, a.y - b.y);
+    }
+    m.claims.push_back(mc);
+  }
   m.expected = lm.expected;
   m.lc_tp = lm.tp;
   m.lc_fp = lm.fp;

@@ -59,6 +59,14 @@ struct FrameRecord {
   slam::MapStep map;
 };
 
+/// One loop closure of the map (a claim as learning mode counts them, with
+/// experiences in place of templates), and how far apart its two frames
+/// truly are.
+struct MapClaim {
+  LoopClaim claim;                    // template_id: the experience; template_frame: the frame that made it
+  std::optional<double> distance_m;  // between the two frames' ground-truth positions, when positions exist
+};
+
 struct MapMetrics {
   size_t expected = 0;       // frames with a reachable ground-truth pair (as learning mode)
   size_t loop_closures = 0;  // claims: frames at an experience made more than min_gap frames earlier
@@ -68,6 +76,7 @@ struct MapMetrics {
   size_t experiences = 0, links = 0;
   std::optional<double> ate_rmse_m, ate_max_m;  // when ground-truth positions exist
   bool scored = true;  // false: no ground truth (a replay without --gt), the loop-closure counts are not scored
+  std::vector<MapClaim> claims;  // every loop closure, in frame order
 };
 
 struct SlamRun {

@@ -48,22 +48,6 @@ fs::path framesFolder(const std::string& name, int n) {
   return d;
 }
 
-// The data lines of a CSV file, split at commas (the header dropped).
-std::vector<std::vector<std::string>> csvRows(const fs::path& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(slurp(path));
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<std::string> fields;
-    std::istringstream l(line);
-    for (std::string f; std::getline(l, f, ',');) fields.push_back(f);
-    rows.push_back(fields);
-  }
-  return rows;
-}
-
 // The default world's revisits, as `synth` writes them: (later, earlier)
 // pairs at radius 0.5 m, heading 45 degrees, gap 50, the ground truth of
 // the default bench.

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using namespace ratvision::testing;
 
-const char* const kRunFiles[] = {"experiences.csv", "links.csv", "poses.csv", "replay.csv", "map.png", "posecells.png"};
+const char* const kRunFiles[] = {"experiences.csv", "links.csv", "poses.csv", "loop_closures.csv", "replay.csv", "map.png", "posecells.png"};
 
 // A small synthetic world (160 x 120) on disk, and its options file.
 const fs::path& smallWorldConfig() {
@@ -72,6 +72,17 @@ TEST(SlamCli, WritesOneFolderPerDescriptorAndBackEndAndTheSameBytesTwice) {
       ASSERT_TRUE(fs::exists(folder / f)) << folder / f;
       EXPECT_EQ(slurp(folder / f), slurp(b / run["folder"].get<std::string>() / f)) << f;
     }
+    // loop_closures.csv lists the map's claims: as many as results.json
+    // counts, the true ones as lc_tp, each with a true distance.
+    const auto claims = csvRows(folder / "loop_closures.csv");
+    EXPECT_EQ(claims.size(), run["map"]["loop_closures"].get<size_t>());
+    size_t tp = 0;
+    for (const auto& c : claims) {
+      ASSERT_EQ(c.size(), 5u);
+      tp += c[3] == "1";
+      EXPECT_GE(std::stod(c[4]), 0.0);
+    }
+    EXPECT_EQ(tp, run["map"]["lc_tp"].get<size_t>());
   }
   EXPECT_EQ(ja["runs"][0]["backend"], "posecells");
   EXPECT_EQ(ja["runs"][1]["backend"], "cuf");
@@ -92,9 +103,22 @@ TEST(SlamCli, AReplayOfARecordedRunWritesTheSameMap) {
     ASSERT_EQ(r.status, 0) << r.err;
     const Json jr = Json::parse(slurp(out / "results.json"));
     const fs::path replayed = out / jr["runs"][0]["folder"].get<std::string>();
-    for (const char* f : kRunFiles) EXPECT_EQ(slurp(replayed / f), slurp(a / folder / f)) << folder << "/" << f;
-    // synth writes poses.csv with 9 significant digits (%.9g), so the
-    // ATE agrees to that precision; every count is the same.
+    // synth writes poses.csv with 9 significant digits (%.9g), so the ATE
+    // and the true distances of loop_closures.csv agree to that precision;
+    // everything else is the same.
+    for (const char* f : kRunFiles) {
+      if (std::string(f) == "loop_closures.csv") continue;
+      EXPECT_EQ(slurp(replayed / f), slurp(a / folder / f)) << folder << "/" << f;
+    }
+    const std::vector<std::vector<std::string>> lc = csvRows(replayed / "loop_closures.csv"),
+                                                want_lc = csvRows(a / folder / "loop_closures.csv");
+    ASSERT_EQ(lc.size(), want_lc.size()) << folder;
+    ASSERT_FALSE(lc.empty()) << folder;
+    for (size_t i = 0; i < lc.size(); ++i) {
+      ASSERT_EQ(lc[i].size(), 5u);
+      EXPECT_EQ(std::vector(lc[i].begin(), lc[i].begin() + 4), std::vector(want_lc[i].begin(), want_lc[i].begin() + 4));
+      EXPECT_NEAR(std::stod(lc[i][4]), std::stod(want_lc[i][4]), 1e-6) << folder << " row " << i;
+    }
     Json map = jr["runs"][0]["map"], want = run_json["map"];
     for (const char* k : {"ate_rmse_m", "ate_max_m"}) {
       EXPECT_NEAR(map[k].get<double>(), want[k].get<double>(), 1e-6) << k;

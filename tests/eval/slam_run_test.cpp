@@ -119,6 +119,38 @@ TEST(MapMetrics, ExperiencesAreScoredAsTemplatesPerFrame) {
   EXPECT_EQ(m.loop_closure_links, 2u);
   EXPECT_EQ(m.experiences, 3u);
   EXPECT_EQ(m.links, 4u);
+  // The claims themselves, for loop_closures.csv.
+  ASSERT_EQ(m.claims.size(), 3u);
+  const uint32_t want[3][3] = {{3, 0, 0}, {4, 0, 0}, {5, 1, 1}};  // frame, experience, its frame
+  const bool correct[3] = {true, false, true};
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(m.claims[i].claim.frame, want[i][0]) << i;
+    EXPECT_EQ(m.claims[i].claim.template_id, want[i][1]) << i;
+    EXPECT_EQ(m.claims[i].claim.template_frame, want[i][2]) << i;
+    EXPECT_EQ(m.claims[i].claim.correct, correct[i]) << i;
+    EXPECT_FALSE(m.claims[i].distance_m) << i;  // no positions
+  }
+}
+
+TEST(MapMetrics, AClaimCarriesTheTrueDistanceBetweenItsFrames) {
+  // Experience 0 made at frame 0 (x 0), experience 1 at frame 1 (x 3);
+  // frame 4 (at (3, 4)) claims experience 0: 5 m from frame 0.
+  using slam::MapAction;
+  SlamRun run;
+  run.frames = {at(0, 0, MapAction::kCreate), at(1, 1, MapAction::kCreate), at(2, 1, MapAction::kNone),
+                at(3, 1, MapAction::kNone), at(4, 0, MapAction::kLink)};
+  run.experiences.resize(2);
+  run.experiences[1].frame = 1;
+  run.experiences[1].map = {1.0, 0.0, 0.0};
+  const std::vector<Pose2> positions = {{0, 0, 0}, {3, 0, 0}, {3, 1, 0}, {3, 2, 0}, {3, 4, 0}};
+  datasets::GroundTruth gt(5, 5);
+  const MapMetrics m = evaluateMap(run, gt, 2, &positions);
+  ASSERT_EQ(m.claims.size(), 1u);
+  EXPECT_EQ(m.claims[0].claim.frame, 4u);
+  EXPECT_EQ(m.claims[0].claim.template_frame, 0u);
+  EXPECT_FALSE(m.claims[0].claim.correct);
+  ASSERT_TRUE(m.claims[0].distance_m);
+  EXPECT_DOUBLE_EQ(*m.claims[0].distance_m, 5.0);
 }
 
 TEST(MapMetrics, FramesBeforeTheFirstExperienceAreNoClaims) {
