@@ -61,6 +61,8 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   eval::SlamSettings settings = !a.slam_config.empty() ? eval::loadSlamSettings(a.slam_config)
                                 : !a.slam_preset.empty() ? eval::findSlamPreset(a.slam_preset)
                                                          : eval::parseSlamSettings(Json::object(), "defaults", "defaults");
+  const bool noisy = settings.odometry_noise.vtrans_sigma > 0 || settings.odometry_noise.vrot_sigma > 0;
+  if (replay && noisy) throwConfig(settings.where + ": odometry_noise: --replay carries its odometry; no noise is added to it");
   std::vector<std::string> backends = a.backends.empty() ? slam::backendNames() : a.backends;
   std::vector<eval::DescriptorSpec> specs = replay ? std::vector<eval::DescriptorSpec>{} : namedSpecs(a.presets, a.config);
   if (!replay && specs.empty()) specs = defaultSpecs();
@@ -117,6 +119,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     if (vo) options.frame_observer = [&](size_t f, const cv::Mat& image) { odo[f] = vo->step(image); };
     const eval::BenchmarkResult front = eval::runBenchmark(
         specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
+    if (noisy) odo = odometry::addNoise(odo, settings.odometry_noise);
     for (const auto& r : front.runs) {
       if (!r.skipped.empty()) continue;
       const std::vector<eval::ReplayRow> rows = eval::replayRows(r.events, odo);
@@ -140,7 +143,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
                   {"config", {{"min_gap", a.data.min_gap},
                               {"store", a.store},
                               {"backends", backends},
-                              {"slam_settings", {{"name", settings.name}, {"source", settings.source}}},
+                              {"slam_settings", settings.toJson()},
                               {"camera_hz", 1.0 / dt}}},
                   {"total_seconds", seconds}};
   std::fputs(eval::formatSlamTable(runs).c_str(), stdout);

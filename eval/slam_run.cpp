@@ -38,11 +38,11 @@ const Json& SlamSettings::backendOptions(const std::string& backend) const {
 
 SlamSettings parseSlamSettings(const Json& json, const std::string& name, const std::string& where) {
   if (!json.is_object()) throwConfig(where + ": expected a JSON object, got " + detail::shortDump(json));
-  static const char* kKeys[] = {"source", "odometry", "posecells", "cuf", "experience_map"};
+  static const char* kKeys[] = {"source", "odometry", "odometry_noise", "posecells", "cuf", "experience_map"};
   for (const auto& [key, unused] : json.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throwConfig(where + ": unknown key '" + abbreviate(key) +
-                  "'; valid keys: source, odometry, posecells, cuf, experience_map");
+                  "'; valid keys: source, odometry, odometry_noise, posecells, cuf, experience_map");
     }
   }
   SlamSettings s;
@@ -53,6 +53,8 @@ SlamSettings parseSlamSettings(const Json& json, const std::string& name, const 
     s.source = it->get<std::string>();
   }
   s.odometry = optionsFromJson<odometry::VisualOdometryOptions>(section(json, "odometry", where), where + ": odometry");
+  s.odometry_noise = optionsFromJson<odometry::OdometryNoiseOptions>(section(json, "odometry_noise", where),
+                                                                     where + ": odometry_noise");
   s.posecells = section(json, "posecells", where);
   s.cuf = section(json, "cuf", where);
   s.experience_map =
@@ -61,6 +63,16 @@ SlamSettings parseSlamSettings(const Json& json, const std::string& name, const 
     slam::Backend::create(backend, s.backendOptions(backend), where + ": " + backend);
   }
   return s;
+}
+
+Json SlamSettings::toJson() const {
+  return {{"name", name},
+          {"source", source},
+          {"odometry", optionsToJson(odometry)},
+          {"odometry_noise", optionsToJson(odometry_noise)},
+          {"posecells", posecells},
+          {"cuf", cuf},
+          {"experience_map", optionsToJson(experience_map)}};
 }
 
 SlamSettings loadSlamSettings(const std::filesystem::path& path) {

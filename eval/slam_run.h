@@ -16,24 +16,29 @@
 #include "datasets/ground_truth.h"
 #include "eval/metrics.h"
 #include "eval/result_files.h"
+#include "odometry/odometry_sources.h"
 #include "odometry/visual_odometry.h"
 #include "slam/experience_map.h"
 
 namespace ratvision::eval {
 
-/// A back-end configuration: {"source", "odometry", "posecells", "cuf",
-/// "experience_map"}, every section optional; the keys of each section are
+/// A back-end configuration: {"source", "odometry", "odometry_noise",
+/// "posecells", "cuf", "experience_map"}, every section optional; the keys of each section are
 /// OpenRatSLAM's configuration keys.
 struct SlamSettings {
   std::string name;    // preset name, or the file's stem
   std::string source;  // where the values come from
   odometry::VisualOdometryOptions odometry;  // also the frame rate (camera_hz) of every odometry source
+  odometry::OdometryNoiseOptions odometry_noise;  // added to every odometry source (default: none)
   Json posecells = Json::object();
   Json cuf = Json::object();
   slam::ExperienceMapOptions experience_map;
   std::string where;  // "config/slam/<name>.json" or the file, for errors
   /// The section of a back end by its name ("posecells", "cuf").
   const Json& backendOptions(const std::string& backend) const;
+  /// Every value (the back ends' sections as given; their resolved options
+  /// are in each run), for results.json.
+  Json toJson() const;
 };
 
 /// Parses and checks a back-end configuration (every section, and that the

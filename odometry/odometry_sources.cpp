@@ -99,7 +99,6 @@ std::vector<OdometryStep> addNoise(const std::vector<OdometryStep>& steps,
     out[i].vtrans += noise.vtrans_sigma * normal.next();
     out[i].vrot += noise.vrot_sigma * normal.next();
   }
-  if (!out.empty()) out[0] = {};
   return out;
 }
 

@@ -67,8 +67,8 @@ class NormalStream {
 };
 
 /// A copy of steps with noise added: for each frame i >= 1 in order, one
-/// normal for vtrans then one for vrot, scaled by the sigmas; frame 0 stays
-/// zero. The speed is not clamped (noise can make it negative). Throws a
+/// normal for vtrans then one for vrot, scaled by the sigmas; frame 0 (the
+/// step into the first frame) is kept as it is. The speed is not clamped (noise can make it negative). Throws a
 /// config error when the options fail check().
 std::vector<OdometryStep> addNoise(const std::vector<OdometryStep>& steps,
                                    const OdometryNoiseOptions& noise);

@@ -157,6 +157,45 @@ TEST(SlamCli, LongStationaryAndUnrecognisedSequencesKeepTheMapFinite) {
   }
 }
 
+TEST(SlamCli, OdometryNoiseIsAddedToTheInputAndRecorded) {
+  const fs::path noise = writeFile("noise.json", R"({"odometry_noise": {"vtrans_sigma": 0.1, "vrot_sigma": 0.05, "seed": 3}})");
+  const fs::path clean = slamRun("slam_clean");
+  const fs::path noisy = fresh("slam_noisy");
+  const Result r = run("slam --quiet --synth-config " + smallWorldConfig().string() + " --config " +
+                       intensityConfig().string() + " --backend cuf --slam-config " + noise.string() + " --out " +
+                       noisy.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = Json::parse(slurp(noisy / "results.json"));
+  EXPECT_EQ(j["config"]["slam_settings"]["odometry_noise"]["vtrans_sigma"], 0.1);
+  const auto a = csvRows(clean / "intensity-cuf" / "replay.csv"), b = csvRows(noisy / "intensity-cuf" / "replay.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 400u);
+  EXPECT_EQ(a[0], b[0]);  // frame 0 is kept
+  // The same frames and templates; the speed and turn rate moved by noise
+  // of the given spread and no bias.
+  double sum_t = 0, sq_t = 0, sq_r = 0;
+  for (size_t i = 1; i < a.size(); ++i) {
+    ASSERT_EQ(a[i][0], b[i][0]);
+    ASSERT_EQ(a[i][1], b[i][1]);
+    const double dt = std::stod(b[i][2]) - std::stod(a[i][2]), dr = std::stod(b[i][3]) - std::stod(a[i][3]);
+    sum_t += dt;
+    sq_t += dt * dt;
+    sq_r += dr * dr;
+  }
+  const double n = static_cast<double>(a.size() - 1);
+  EXPECT_NEAR(sum_t / n, 0.0, 4 * 0.1 / std::sqrt(n));
+  EXPECT_NEAR(std::sqrt(sq_t / n), 0.1, 0.015);
+  EXPECT_NEAR(std::sqrt(sq_r / n), 0.05, 0.0075);
+  // A replay carries its odometry: noise on it is refused.
+  const fs::path out = fresh("slam_noisy_replay");
+  const Result rr = run("slam --quiet --replay " + (clean / "intensity-cuf" / "replay.csv").string() +
+                        " --slam-config " + noise.string() + " --out " + out.string());
+  EXPECT_EQ(rr.status, 3);
+  EXPECT_EQ(lines(rr.err), 1u) << rr.err;
+  EXPECT_NE(rr.err.find(noise.string() + ": odometry_noise"), std::string::npos) << rr.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(SlamCli, BadInputIsOneLineNamingItAndLeavesNoFolder) {
   const std::string header = "frame,template,vtrans,vrot\n";
   const fs::path jump = writeFile("jump.csv", header + "0,0,0,0\n1,1,0,0\n2,3,0,0\n");

@@ -136,15 +136,15 @@ std::vector<double> referenceNormals(uint64_t seed, size_t n) {
 
 TEST(OdometryNoise, IsBoxMullerOverMt19937InFrameOrder) {
   std::vector<OdometryStep> steps(2001, {1.0, 0.5});
-  steps[0] = {};
+  steps[0] = {0.3, 0.1};
   OdometryNoiseOptions noise;
   noise.vtrans_sigma = 0.2;
   noise.vrot_sigma = 0.05;
   noise.seed = 42;
   const std::vector<OdometryStep> a = addNoise(steps, noise);
   const std::vector<double> z = referenceNormals(42, 4000);
-  EXPECT_EQ(a[0].vtrans, 0.0);
-  EXPECT_EQ(a[0].vrot, 0.0);
+  EXPECT_EQ(a[0].vtrans, 0.3);  // frame 0 is kept
+  EXPECT_EQ(a[0].vrot, 0.1);
   double mean_t = 0, var_t = 0, mean_r = 0, var_r = 0;
   for (size_t i = 1; i < a.size(); ++i) {
     ASSERT_EQ(a[i].vtrans, 1.0 + 0.2 * z[2 * (i - 1)]) << i;
@@ -164,7 +164,11 @@ TEST(OdometryNoise, IsBoxMullerOverMt19937InFrameOrder) {
   noise.seed = 43;
   EXPECT_NE(addNoise(steps, noise)[7].vtrans, a[7].vtrans);
   noise.vtrans_sigma = noise.vrot_sigma = 0.0;
-  EXPECT_EQ(addNoise(steps, noise)[7].vtrans, 1.0);
+  const std::vector<OdometryStep> none = addNoise(steps, noise);
+  for (size_t i = 0; i < steps.size(); ++i) {
+    ASSERT_EQ(none[i].vtrans, steps[i].vtrans) << i;
+    ASSERT_EQ(none[i].vrot, steps[i].vrot) << i;
+  }
   EXPECT_TRUE(addNoise({}, noise).empty());
 }
 
