@@ -40,7 +40,6 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
       ->check(integerIn(0, 256));
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
   c->add_flag("--force", a.force, "Replace an earlier RatVision run folder");
-  c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
   c->add_flag("--quiet", a.quiet, "No progress output");
 }
 
@@ -86,7 +85,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   eval::BenchmarkOptions options;
   options.top_k = a.top_k;
   options.store_path = matching::parseStorePath(a.store);
-  options.skip_bad_frames = a.skip_bad_frames;
+  options.skip_bad_frames = a.data.skip_bad_frames;
   options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
 
   if (!a.quiet) {
@@ -106,7 +105,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
                   {"dataset", data.dataset},
                   {"config", {{"min_gap", a.data.min_gap}, {"top_k", a.top_k}, {"store", a.store},
                               {"threads", options.threads},
-                              {"skip_bad_frames", a.skip_bad_frames}}},
+                              {"skip_bad_frames", a.data.skip_bad_frames}}},
                   {"total_seconds", seconds}};
   std::fputs(eval::formatTable(result).c_str(), stdout);
   eval::writeRunFolder(result, context, out.path());

@@ -22,7 +22,7 @@ struct BenchArgs {
   std::string store = "fast";
   std::string out;
   bool all_presets = false;
-  bool force = false, skip_bad_frames = false, quiet = false;
+  bool force = false, quiet = false;
 };
 
 struct SlamArgs {

@@ -44,6 +44,7 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
   c->add_option("--max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
       ->capture_default_str()
       ->check(integerIn(1, kMaxPixelsLimit));
+  c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
 }
 
 datasets::SynthOptions checkDataArgs(const DataArgs& a) {

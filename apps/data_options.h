@@ -31,6 +31,7 @@ struct DataArgs {
   std::string synth_config;
   size_t min_gap = 50;
   size_t max_pixels = datasets::kDefaultMaxPixels;  // largest frame accepted
+  bool skip_bad_frames = false;                     // skip undecodable frames instead of failing
 };
 
 /// Adds the data flags to a command; `two_traversals` adds --ref/--query.

@@ -47,8 +47,8 @@ void addSlamCommand(CLI::App& app, SlamArgs& a) {
 int runSlam(const SlamArgs& a, const std::string& command_line) {
   const bool replay = !a.replay.empty();
   if (replay) {
-    if (!a.data.images.empty() || !a.data.video.empty() || !a.data.synth_config.empty())
-      throwConfig("--replay needs no images: drop --images, --video and --synth-config");
+    if (!a.data.images.empty() || !a.data.video.empty() || !a.data.synth_config.empty() || a.data.skip_bad_frames)
+      throwConfig("--replay needs no images: drop --images, --video, --synth-config and --skip-bad-frames");
     if (!a.presets.empty() || !a.config.empty()) throwConfig("--replay has no front end: drop --preset and --config");
     if (!a.odometry.empty()) throwConfig("--replay carries its odometry: drop --odometry");
     if (!a.data.gt.empty() && !a.data.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
@@ -74,6 +74,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   std::vector<eval::SlamRun> runs;
   Json dataset;
   std::optional<std::vector<Pose2>> poses;
+  std::vector<eval::BadFrame> bad_frames;  // skipped with --skip-bad-frames
   Progress progress(a.quiet);
   if (replay) {
     const std::vector<eval::ReplayRow> rows = eval::readReplayCsv(a.replay);
@@ -116,9 +117,11 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     options.store_path = matching::parseStorePath(a.store);
     options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
     options.retrieval = false;
+    options.skip_bad_frames = a.data.skip_bad_frames;
     if (vo) options.frame_observer = [&](size_t f, const cv::Mat& image) { odo[f] = vo->step(image); };
     const eval::BenchmarkResult front = eval::runBenchmark(
         specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
+    bad_frames = front.bad_frames;
     if (noisy) odo = odometry::addNoise(odo, settings.odometry_noise);
     for (const auto& r : front.runs) {
       if (!r.skipped.empty()) continue;
@@ -142,13 +145,17 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
                   {"dataset", dataset},
                   {"config", {{"min_gap", a.data.min_gap},
                               {"store", a.store},
+                              {"skip_bad_frames", a.data.skip_bad_frames},
                               {"backends", backends},
                               {"slam_settings", settings.toJson()},
                               {"camera_hz", 1.0 / dt}}},
+                  {"bad_frames", eval::badFramesJson(bad_frames)},
                   {"total_seconds", seconds}};
   std::fputs(eval::formatSlamTable(runs).c_str(), stdout);
   eval::writeSlamRunFolder(runs, context, poses ? &*poses : nullptr, out.path());
   out.commit();
+  if (!bad_frames.empty() && !a.quiet)
+    std::fprintf(userErr(), "skipped %zu undecodable frames (listed in results.json)\n", bad_frames.size());
   if (!a.quiet) std::fprintf(userErr(), "wrote %s (%.1f s)\n", out.target().c_str(), seconds);
   return 0;
 }

@@ -32,6 +32,12 @@ void makeFolder(const fs::path& dir) {
 
 Json jsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
+Json badFramesJson(const std::vector<BadFrame>& bad_frames) {
+  Json bad = Json::array();
+  for (const auto& b : bad_frames) bad.push_back({{"frame", b.frame}, {"error", b.message}});
+  return bad;
+}
+
 namespace {
 
 Json retrievalJson(const RetrievalMetrics& m) {
@@ -115,9 +121,7 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
     runs.push_back(run);
   }
   j["runs"] = runs;
-  Json bad = Json::array();
-  for (const auto& b : result.bad_frames) bad.push_back({{"frame", b.frame}, {"error", b.message}});
-  j["bad_frames"] = bad;
+  j["bad_frames"] = badFramesJson(result.bad_frames);
   j["num_refs"] = result.num_refs;
   j["num_queries"] = result.num_queries;
   j["decode_ms_per_frame"] = result.decode_ms_per_frame;

@@ -33,6 +33,8 @@ std::string uniqueFolderName(const std::string& label, std::set<std::string>& us
 void makeFolder(const std::filesystem::path& dir);
 /// A finite number, or null.
 Json jsonNumber(double v);
+/// results.json's "bad_frames": [{"frame", "error"}, ...].
+Json badFramesJson(const std::vector<BadFrame>& bad_frames);
 
 /// The `slam` table: descriptor x back end, front-end and map loop-closure
 /// precision and recall, experiences, ATE, ms per frame.
@@ -43,7 +45,7 @@ std::string formatSlamTable(const std::vector<SlamRun>& runs);
 Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context);
 
 /// Writes the `slam` run folder: per run a subfolder with experiences.csv,
-/// links.csv, poses.csv, replay.csv, map.png and posecells.png; results.json
+/// links.csv, poses.csv, loop_closures.csv, replay.csv, map.png and posecells.png; results.json
 /// last. `truth` (ground-truth positions per frame) is drawn in map.png
 /// after aligning it to each map, when given.
 void writeSlamRunFolder(const std::vector<SlamRun>& runs, const Json& context, const std::vector<Pose2>* truth,

@@ -209,13 +209,22 @@ TEST(BadInput, SkippedBadFramesAreListedByNumber) {
     const std::string bytes = slurp(d / "frame_000040.png");
     std::ofstream(d / "frame_000040.png", std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
   });
-  const fs::path out = fresh("skip_out");
-  const Result r = run("bench --quiet --skip-bad-frames --images " + frames.string() + " --gt " +
-                       put("gt.csv", "80,5\n").string() + " --out " + out.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string results = slurp(out / "results.json");
-  EXPECT_NE(results.find("\"frame\": 40"), std::string::npos);
-  EXPECT_NE(results.find("frame_000040.png: cannot decode image"), std::string::npos);
+  for (const std::string command : {"bench", "slam --backend cuf --preset yu2020_ft_profile"}) {
+    const fs::path out = fresh("skip_out");
+    const Result r = run(command + " --quiet --skip-bad-frames --images " + frames.string() + " --gt " +
+                         put("gt.csv", "80,5\n").string() + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << command << ": " << r.err;
+    const std::string results = slurp(out / "results.json");
+    EXPECT_NE(results.find("\"frame\": 40"), std::string::npos) << command;
+    EXPECT_NE(results.find("frame_000040.png: cannot decode image"), std::string::npos) << command;
+    if (command != "bench") {
+      // The back end gets the skipped frame without a view and without
+      // visual odometry (the next frame's is measured from frame 39).
+      const std::string replay = slurp(out / "yu2020_ft_profile-cuf" / "replay.csv");
+      EXPECT_NE(replay.find("\n40,blank,0,0\n"), std::string::npos);
+      EXPECT_EQ(replay.find("\n41,blank"), std::string::npos);
+    }
+  }
 }
 
 }  // namespace
