@@ -94,6 +94,14 @@ class Descriptor {
   /// point reported in retrieval mode).
   virtual double matchThreshold() const = 0;
   virtual LearningRules learningRules() const { return {}; }
+  /// The option keys that change only how values are compared and learnt
+  /// (comparison(), matchThreshold(), learningRules(), isBlank()), never
+  /// compute(): runs that differ only in them share their descriptor values
+  /// (Descriptors.MatchingKeysLeaveTheValuesAlone checks it).
+  virtual std::vector<std::string> matchingKeys() const = 0;
+  /// The key of matchThreshold(), one of matchingKeys(); retrieval does not
+  /// depend on it.
+  virtual std::string thresholdKey() const = 0;
   /// Whether a value carries no visual input (e.g. all complex cells near
   /// zero): such frames go to a reserved template and never claim a loop.
   virtual bool isBlank(const DescriptorValue& /*value*/) const { return false; }

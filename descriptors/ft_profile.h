@@ -73,6 +73,8 @@ class FtProfile : public Descriptor {
   DescriptorValue compute(const cv::Mat& image) const override { return computeDense(image); }
   Comparison comparison() const override { return options_.profile.comparison(); }
   double matchThreshold() const override { return options_.profile.vt_match_threshold; }
+  std::vector<std::string> matchingKeys() const override { return ProfileOptions::matchingKeys(); }
+  std::string thresholdKey() const override { return "vt_match_threshold"; }
   std::vector<Stage> stages(const cv::Mat& image) const override;
 
   DenseDescriptor computeDense(const cv::Mat& image) const;

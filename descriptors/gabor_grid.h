@@ -96,6 +96,10 @@ class GaborGrid : public Descriptor {
   Comparison comparison() const override;
   double matchThreshold() const override { return options_.d_max; }
   LearningRules learningRules() const override { return {options_.expectation_window}; }
+  std::vector<std::string> matchingKeys() const override {
+    return {"d_max", "epsilon", "expectation_window", "blank_threshold"};
+  }
+  std::string thresholdKey() const override { return "d_max"; }
   /// Blank when every unit is below blank_threshold.
   bool isBlank(const DescriptorValue& value) const override;
   std::vector<Stage> stages(const cv::Mat& image) const override;

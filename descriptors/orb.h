@@ -71,6 +71,12 @@ class Orb : public Descriptor {
   DescriptorValue compute(const cv::Mat& image) const override { return computeFeatures(image); }
   Comparison comparison() const override { return options_.comparison(); }
   double matchThreshold() const override { return options_.match_threshold; }
+  std::vector<std::string> matchingKeys() const override {
+    return {"ratio",          "mutual",         "max_hamming",     "match_threshold", "index",
+            "lsh_tables",     "lsh_key_bits",   "lsh_multi_probe", "lsh_neighbours",  "lsh_seed",
+            "candidates",     "geometric_check", "ransac_threshold"};
+  }
+  std::string thresholdKey() const override { return "match_threshold"; }
   std::vector<Stage> stages(const cv::Mat& image) const override;
 
   /// Keypoints in the input image's pixel coordinates (divided by upscale)

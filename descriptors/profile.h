@@ -49,6 +49,10 @@ struct ProfileOptions {
     v("vt_overlap", vt_overlap, "\"central\" (X - 2s columns) or \"full\" (the whole overlap)");
   }
   void check(const std::string& where) const;
+  /// The keys of comparison() and the threshold (Descriptor::matchingKeys).
+  static std::vector<std::string> matchingKeys() {
+    return {"vt_shift_match", "vt_step_match", "vt_panoramic", "vt_match_threshold", "vt_overlap"};
+  }
   Crop crop() const { return {image_crop_x_min, image_crop_x_max, image_crop_y_min, image_crop_y_max}; }
 
   /// The crop box for images of this size; throws a config error naming the

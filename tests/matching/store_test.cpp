@@ -53,6 +53,8 @@ class FixedComparison : public descriptors::Descriptor {
   descriptors::DescriptorValue compute(const cv::Mat&) const override { return descriptors::DenseDescriptor{}; }
   descriptors::Comparison comparison() const override { return c_; }
   double matchThreshold() const override { return 0.1; }
+  std::vector<std::string> matchingKeys() const override { return {}; }
+  std::string thresholdKey() const override { return ""; }
   std::vector<descriptors::Stage> stages(const cv::Mat&) const override { return {}; }
 
  private:
