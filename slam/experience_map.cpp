@@ -123,7 +123,7 @@ MapStep ExperienceMap::step(const FrameInput& in, const Backend& backend) {
     }
     previous_template_ = vt;
   }
-  relax();
+  relax(options_.exp_loops);
   out.experience = current_;
   if (current_ >= 0) {
     const Pose2& m = experiences_[static_cast<size_t>(current_)].map;
@@ -135,9 +135,9 @@ MapStep ExperienceMap::step(const FrameInput& in, const Backend& backend) {
 // Each link moves its two ends by exp_correction of the disagreement
 // between where `from` places `to` and where `to` is, in position and
 // heading (OpenRatSLAM's iterate).
-void ExperienceMap::relax() {
+void ExperienceMap::relax(int passes) {
   const double c = options_.exp_correction;
-  for (int pass = 0; pass < options_.exp_loops; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     for (Experience& from : experiences_) {
       for (uint32_t l : from.links_from) {
         const Link& k = links_[l];

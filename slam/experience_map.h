@@ -79,6 +79,10 @@ class ExperienceMap {
   /// distance, then relaxes the graph exp_loops times.
   MapStep step(const FrameInput& in, const Backend& backend);
 
+  /// `passes` more relaxation passes over every link, as step() does
+  /// exp_loops of them (OpenRatSLAM's iterate is a call of its own too).
+  void relax(int passes);
+
   const std::vector<Experience>& experiences() const { return experiences_; }
   const std::vector<Link>& links() const { return links_; }
   const ExperienceMapOptions& options() const { return options_; }
@@ -87,7 +91,6 @@ class ExperienceMap {
   void create(const FrameInput& in, const Pose2& backend_pose);
   bool link(uint32_t from, uint32_t to, uint32_t frame, bool loop_closure);
   void setCurrent(uint32_t id);
-  void relax();
 
   ExperienceMapOptions options_;
   size_t min_gap_;

@@ -106,6 +106,34 @@ TEST(ExperienceMap, ReturningToAViewLinksBackAndRelaxationMovesBothEnds) {
   EXPECT_NEAR(s.map_pose.x, 1.5, 1e-12);  // at e0, nothing travelled since
 }
 
+TEST(ExperienceMap, RelaxIsTheSamePassesAsStepMakes) {
+  // The loop above, once with 3 passes per frame and once without passes
+  // and relax(3) after each frame: the same positions, bit for bit.
+  ExperienceMapOptions o;
+  o.exp_initial_em_deg = 0.0;
+  o.exp_loops = 3;
+  ExperienceMapOptions none = o;
+  none.exp_loops = 0;
+  ExperienceMap a(o, 2), b(none, 2);
+  ScriptedBackend be;
+  const double at[] = {0, 3, 6, 0.5, 3.2};
+  for (uint32_t f = 0; f < 5; ++f) {
+    be.at = {at[f], 0, 0};
+    const FrameInput in = frame(f, f % 3, 1.0, 0.1);
+    a.step(in, be);
+    b.step(in, be);
+    b.relax(3);
+  }
+  ASSERT_EQ(a.links().size(), 3u);  // 0 -> 1, 1 -> 2, 2 -> 0; frame 4 goes back to 1 over 0 -> 1
+  ASSERT_EQ(a.experiences().size(), b.experiences().size());
+  for (size_t i = 0; i < a.experiences().size(); ++i) {
+    EXPECT_EQ(a.experiences()[i].map.x, b.experiences()[i].map.x) << i;
+    EXPECT_EQ(a.experiences()[i].map.y, b.experiences()[i].map.y) << i;
+    EXPECT_EQ(a.experiences()[i].map.theta, b.experiences()[i].map.theta) << i;
+  }
+  EXPECT_NE(a.experiences()[0].map.x, 0.0);  // relaxation moved it
+}
+
 TEST(ExperienceMap, ALinkIsALoopClosureOnlyBeyondTheGap) {
   for (size_t gap : {1u, 2u}) {
     ExperienceMap map(noRelaxation(), gap);
