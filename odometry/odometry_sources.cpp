@@ -59,7 +59,18 @@ std::vector<OdometryStep> loadOdometryCsv(const std::filesystem::path& path,
                " after frame " + std::to_string(rows.size() - 1) + "; the sequence has " +
                std::to_string(num_frames) + " frames (one row per frame)");
   }
-  return poses ? fromPoses(track, 1.0 / camera_hz) : steps;
+  if (!poses) return steps;
+  steps = fromPoses(track, 1.0 / camera_hz);
+  // Finite poses far apart (1e308 then -1e308) overflow when differentiated.
+  for (size_t i = 1; i < steps.size(); ++i) {
+    if (!std::isfinite(steps[i].vtrans) || !std::isfinite(steps[i].vrot)) {
+      throwInput(path.string() + ":" + std::to_string(rows[i].line) + ": the motion from frame " +
+                 std::to_string(i - 1) + " is not finite (vtrans " +
+                 std::to_string(steps[i].vtrans) + " m/s, vrot " + std::to_string(steps[i].vrot) +
+                 " rad/s)");
+    }
+  }
+  return steps;
 }
 
 std::vector<OdometryStep> syntheticOdometry(const datasets::SyntheticWorld& world,

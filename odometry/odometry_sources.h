@@ -23,7 +23,8 @@ namespace ratvision::odometry {
 /// zero whatever its row says. Input errors naming the file and line: a
 /// missing, repeated or out-of-order frame, a frame beyond the sequence, a
 /// row whose column count differs from the first one's, a value that is not
-/// a finite number; naming the file: no rows, or fewer rows than frames.
+/// a finite number, poses whose motion is not (they overflow when
+/// differentiated); naming the file: no rows, or fewer rows than frames.
 std::vector<OdometryStep> loadOdometryCsv(const std::filesystem::path& path,
                                           size_t num_frames,
                                           double camera_hz);

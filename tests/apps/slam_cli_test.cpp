@@ -138,6 +138,41 @@ TEST(SlamCli, BadInputIsOneLineNamingItAndLeavesNoFolder) {
   const fs::path jump = writeFile("jump.csv", header + "0,0,0,0\n1,1,0,0\n2,3,0,0\n");
   const fs::path nan_odo = writeFile("nan.csv", header + "0,0,0,0\n1,0,nan,0\n");
   const fs::path bad_corr = writeFile("bad_corr.json", R"({"experience_map": {"exp_correction": 1.5}})");
+  // Odometry files for the small world: rows frame,vtrans,vrot from 0 on,
+  // with one row changed, dropped or repeated; the world's own poses with
+  // two finite positions whose difference over dt overflows.
+  auto velocities = [](int rows, int changed = -1, const std::string& row = "") {
+    std::string text = "frame,vtrans,vrot\n";
+    for (int f = 0; f < rows; ++f)
+      text += (f == changed ? row : std::to_string(f) + ",1.2,0.01") + "\n";
+    return text;
+  };
+  const fs::path short_odo = writeFile("odo_short.csv", velocities(10));
+  const fs::path missing_odo = writeFile("odo_missing.csv", velocities(10, 5, "6,1.2,0.01"));
+  const fs::path repeated_odo = writeFile("odo_repeated.csv", velocities(10, 6, "5,1.2,0.01"));
+  const fs::path nan_csv = writeFile("odo_nan.csv", velocities(10, 7, "7,nan,0.01"));
+  const fs::path inf_csv = writeFile("odo_inf.csv", velocities(10, 7, "7,1.2,-inf"));
+  const fs::path world = fresh("slam_bad_world");
+  ASSERT_EQ(run("synth --quiet --out " + world.string() + " --config " + smallWorldConfig().string()).status,
+            0);
+  std::string poses = slurp(world / "poses.csv");
+  ASSERT_EQ(poses.rfind("frame,x,y,theta\n0,", 0), 0u);
+  for (const char* row : {"3,", "4,"}) {
+    const size_t at = poses.find(std::string("\n") + row) + 1, end = poses.find('\n', at);
+    ASSERT_NE(end, std::string::npos);
+    poses.replace(at, end - at, std::string(row) + (row[0] == '3' ? "1e307" : "-1e307") + ",0,0");
+  }
+  const fs::path far_poses = writeFile("odo_far_poses.csv", poses);
+  const std::string frames = std::to_string(lines(poses) - 1);  // the header and one row per frame
+  const fs::path long_poses = writeFile("odo_long.csv", slurp(world / "poses.csv") + frames + ",0,0,0\n");
+  const fs::path nan_poses = writeFile("odo_nan_poses.csv", "frame,x,y,theta\n0,0,0,0\n1,0,nan,0\n");
+  const fs::path small_net = writeFile("small_net.json", R"({"posecells": {"pc_dim_xy": 5}})");
+  const fs::path zero_cell = writeFile("zero_cell.json", R"({"posecells": {"pc_cell_x_size": 0}})");
+  const fs::path negative_cell = writeFile("negative_cell.json", R"({"posecells": {"pc_cell_x_size": -1}})");
+  const std::string synth =
+      "--synth-config " + smallWorldConfig().string() + " --config " + intensityConfig().string();
+  auto odo = [&](const fs::path& f) { return synth + " --odometry " + f.string(); };
+  auto slamConfig = [&](const fs::path& f) { return synth + " --slam-config " + f.string(); };
   struct Case {
     std::string args;
     int status;
@@ -150,6 +185,20 @@ TEST(SlamCli, BadInputIsOneLineNamingItAndLeavesNoFolder) {
       {"--backend kalman", 2, "posecells,cuf"},
       {"--slam-preset nope", 3, "unknown back-end preset 'nope'"},
       {"--odometry synthetic --images " + tmpRoot().string() + " --gt x.csv", 3, "--odometry synthetic"},
+      {odo(short_odo), 4, short_odo.string() + ": ends at line 11 after frame 9; the sequence has"},
+      {odo(missing_odo), 4, missing_odo.string() + ":7: frame 6 where frame 5 was expected"},
+      {odo(repeated_odo), 4, repeated_odo.string() + ":8: frame 5 is given twice"},
+      {odo(nan_csv), 4, nan_csv.string() + ":9: column 2 'nan' is not a number"},
+      {odo(inf_csv), 4, inf_csv.string() + ":9: column 3 '-inf' is not a number"},
+      {odo(nan_poses), 4, nan_poses.string() + ":3: column 3 'nan' is not a number"},
+      {odo(long_poses), 4,
+       long_poses.string() + ":" + std::to_string(lines(poses) + 1) + ": frame index " + frames +
+           " is beyond the sequence"},
+      {odo(far_poses), 4, far_poses.string() + ":6: the motion from frame 3 is not finite"},
+      {slamConfig(small_net), 3,
+       small_net.string() + ": posecells: key 'pc_dim_xy' = 5 is smaller than the weight cubes"},
+      {slamConfig(zero_cell), 3, zero_cell.string() + ": posecells: key 'pc_cell_x_size' = 0"},
+      {slamConfig(negative_cell), 3, negative_cell.string() + ": posecells: key 'pc_cell_x_size' = -1"},
   };
   for (const Case& c : cases) {
     const fs::path out = fresh("slam_bad");

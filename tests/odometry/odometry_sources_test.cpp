@@ -84,6 +84,11 @@ TEST(OdometryCsv, ValuesMustBeFiniteNumbersAndRowsAlike) {
   EXPECT_TRUE(
       has(error("0,0,0,0\n1,0,0,-inf\n2,0,0,0\n"), f + ":2: column 4 '-inf' is not a number"));
   EXPECT_TRUE(has(error("0,0,0\n1,x,0\n2,0,0\n"), f + ":2: column 2 'x' is not a number"));
+  // Finite poses whose motion over dt 0.1 overflows (-2e308 m/s, then -inf rad/s) from frame 1.
+  EXPECT_TRUE(has(error("0,0,0,0\n1,1e307,0,0\n2,-1e307,0,0\n"),
+                  f + ":3: the motion from frame 1 is not finite"));
+  EXPECT_TRUE(has(error("0,0,0,0\n1,0,0,1.7e308\n2,0,0,-1.7e308\n"),
+                  f + ":3: the motion from frame 1 is not finite"));
   EXPECT_TRUE(has(error("0,1e999,0\n1,0,0\n2,0,0\n"), f + ":1: column 2 '1e999' is not a number"));
   EXPECT_TRUE(has(error("0,0,0\n1,0,0,0\n2,0,0\n"),
                   f + ":2: expected 3 columns (frame,vtrans,vrot, as line 1), got 4"));
