@@ -52,6 +52,13 @@ struct DescribeArgs {
   bool force = false, quiet = false;
 };
 
+struct TableArgs {
+  std::vector<std::string> folders, rows, metrics;
+  std::string columns, style = "plain", format = "markdown", out;
+  int digits = -1;  // -1: the style's default
+  bool force = false, quiet = false;
+};
+
 void addBenchCommand(CLI::App& app, BenchArgs& args);
 void addDescribeCommand(CLI::App& app, DescribeArgs& args);
 int runDescribe(const DescribeArgs& args);
@@ -63,5 +70,7 @@ void addPresetsCommand(CLI::App& app, bool& quiet);
 int runBench(const BenchArgs& args, const std::string& command_line);
 int runSynth(const SynthArgs& args);
 int runPresets();
+void addTableCommand(CLI::App& app, TableArgs& args);
+int runTable(const TableArgs& args);
 
 }  // namespace ratvision::apps

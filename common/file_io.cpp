@@ -48,20 +48,21 @@ std::string readTextFile(const std::filesystem::path& path) {
   return ss.str();
 }
 
-nlohmann::json readJsonFile(const std::filesystem::path& path) {
-  std::ifstream in = openForReading(path, ErrorKind::kConfig);
-  const std::string limit = std::to_string(kMaxConfigBytes) + " bytes (1 MB) limit of config files";
+nlohmann::json readJsonFile(const std::filesystem::path& path, ErrorKind kind) {
+  std::ifstream in = openForReading(path, kind);
+  const std::string limit = std::to_string(kMaxConfigBytes) + " bytes (1 MB) limit of " +
+                            (kind == ErrorKind::kConfig ? "config" : "result") + " files";
   // A regular file is refused by its size before reading; the bounded read
   // below also stops a pipe or device that never ends.
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxConfigBytes)
-    throwConfig(path.string() + ": " + std::to_string(size) + " bytes exceed the " + limit);
+    throw Error(kind, path.string() + ": " + std::to_string(size) + " bytes exceed the " + limit);
   std::string text(kMaxConfigBytes + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) throwConfig(path.string() + ": read failed");
+  if (in.bad()) throw Error(kind, path.string() + ": read failed");
   text.resize(static_cast<size_t>(in.gcount()));
-  if (text.size() > kMaxConfigBytes) throwConfig(path.string() + ": file exceeds the " + limit);
+  if (text.size() > kMaxConfigBytes) throw Error(kind, path.string() + ": file exceeds the " + limit);
 
   // nlohmann's parser is iterative, but copying and dumping a value recurse:
   // refusing deep nesting here keeps every later step safe. `depth` counts
@@ -70,7 +71,7 @@ nlohmann::json readJsonFile(const std::filesystem::path& path) {
     if ((event == nlohmann::json::parse_event_t::array_start ||
          event == nlohmann::json::parse_event_t::object_start) &&
         depth >= kMaxJsonDepth) {
-      throwConfig(path.string() + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+      throw Error(kind, path.string() + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
                   " levels");
     }
     return true;
@@ -80,7 +81,7 @@ nlohmann::json readJsonFile(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     // parse_error and out_of_range (a number such as 1e999) alike; the text
     // ends with the token read, which can be long.
-    throwConfig(path.string() + ": invalid JSON: " + abbreviate(e.what(), 200));
+    throw Error(kind, path.string() + ": invalid JSON: " + abbreviate(e.what(), 200));
   }
 }
 

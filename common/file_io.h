@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
+
 namespace ratvision {
 
 /// Writes `content` to `path` through a temporary file in the same folder and
@@ -18,7 +20,9 @@ std::string readTextFile(const std::filesystem::path& path);
 /// Reads and parses a JSON config file; throws a one-line config error naming
 /// the file (and the parser's position) when it cannot: missing, a directory,
 /// larger than 1 MB, nested deeper than 64 arrays or objects, or invalid
-/// (including numbers out of range such as 1e999).
-nlohmann::json readJsonFile(const std::filesystem::path& path);
+/// (including numbers out of range such as 1e999). `kind` is the error's
+/// kind: a config file by default, ErrorKind::kInput for a file the tool
+/// reads as input (a run folder's results.json).
+nlohmann::json readJsonFile(const std::filesystem::path& path, ErrorKind kind = ErrorKind::kConfig);
 
 }  // namespace ratvision

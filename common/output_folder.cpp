@@ -112,15 +112,22 @@ int swapFolders(const fs::path& a, const fs::path& b) {
 
 }  // namespace
 
-std::string runFolderId(const fs::path& dir) {
+namespace {
+// A string field of the marker of `dir`, "" when there is no valid marker.
+std::string markerField(const fs::path& dir, const char* key) {
   const fs::path marker = dir / kRunMarker;
   std::error_code ec;
   if (!fs::is_regular_file(fs::symlink_status(marker, ec)) || fs::file_size(marker, ec) > 4096) return "";
   std::ifstream in(marker);
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (!j.is_object() || !j.contains("id") || !j["id"].is_string()) return "";
-  return j["id"].get<std::string>();
+  return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
 }
+}  // namespace
+
+std::string runFolderId(const fs::path& dir) { return markerField(dir, "id"); }
+
+std::string runFolderCommand(const fs::path& dir) { return markerField(dir, "command"); }
 
 size_t removeStaleTempFolders(const fs::path& parent) {
   std::error_code ec;

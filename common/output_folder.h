@@ -71,6 +71,9 @@ class OutputFolder {
 
 /// The marker id of a RatVision run folder, or "" when `dir` has no marker.
 std::string runFolderId(const std::filesystem::path& dir);
+/// The command that wrote a RatVision run folder ("bench", "slam", ...), as
+/// its marker says, or "" when `dir` has no marker.
+std::string runFolderCommand(const std::filesystem::path& dir);
 
 /// Removes temporary folders `.ratvision-tmp-<pid>-*` in `parent` whose
 /// process no longer runs and that hold a marker or nothing. Returns how

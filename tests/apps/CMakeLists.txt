@@ -17,3 +17,8 @@ ratvision_add_test(slam_cli_test SOURCES slam_cli_test.cpp DEPS nlohmann_json::n
 target_compile_definitions(slam_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(slam_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(slam_cli_test ratvision)
+
+ratvision_add_test(table_cli_test SOURCES table_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(table_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(table_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(table_cli_test ratvision)

@@ -1,0 +1,368 @@
+// The table model: run folders read into runs, runs into rows, columns and
+// best marks (the formats are in table_format.cpp).
+#include "eval/table.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <map>
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/output_folder.h"
+#include "eval/result_files.h"
+
+namespace ratvision::eval {
+namespace fs = std::filesystem;
+namespace {
+
+// The known metrics: header and which way is better. Any other numeric
+// path of a run entry can be shown too, under its path and never marked.
+struct MetricInfo {
+  const char* path;
+  const char* header;
+  Better better;
+};
+constexpr Better kHi = Better::kHigher, kLo = Better::kLower, kNo = Better::kNone;
+constexpr MetricInfo kMetrics[] = {
+    {"retrieval.auc", "AUC", kHi},
+    {"retrieval.r_at_100p", "R@100P", kHi},
+    {"retrieval.recall_at_1", "R@1", kHi},
+    {"retrieval.recall_at_5", "R@5", kHi},
+    {"retrieval.recall_at_10", "R@10", kHi},
+    {"retrieval.max_f1", "max F1", kHi},
+    {"retrieval.precision_at_threshold", "P@threshold", kHi},
+    {"retrieval.recall_at_threshold", "R@threshold", kHi},
+    {"learning.expected", "expected", kNo},
+    {"learning.tp", "TP", kHi},
+    {"learning.fp", "FP", kLo},
+    {"learning.fn", "FN", kLo},
+    {"learning.precision", "precision", kHi},
+    {"learning.recall", "recall", kHi},
+    {"learning.templates", "templates", kNo},
+    {"timings.ms_per_frame", "ms/frame", kLo},
+    {"front_end.expected", "expected", kNo},
+    {"front_end.lc_tp", "FE TP", kHi},
+    {"front_end.lc_fp", "FE FP", kLo},
+    {"front_end.lc_precision", "FE P", kHi},
+    {"front_end.lc_recall", "FE R", kHi},
+    {"map.expected", "expected", kNo},
+    {"map.lc_tp", "map TP", kHi},
+    {"map.lc_fp", "map FP", kLo},
+    {"map.lc_precision", "map P", kHi},
+    {"map.lc_recall", "map R", kHi},
+    {"map.experiences", "experiences", kNo},
+    {"map.ate_rmse_m", "ATE m", kLo},
+    {"map.ate_max_m", "ATE max m", kLo},
+    {"timings.backend_ms_per_frame", "backend ms/frame", kLo},
+    {"timings.map_ms_per_frame", "map ms/frame", kLo},
+};
+const std::vector<std::string> kBenchMetrics = {"retrieval.auc",  "retrieval.r_at_100p", "retrieval.recall_at_1",
+                                                "learning.tp",    "learning.fp",         "learning.fn",
+                                                "learning.precision", "learning.recall"};
+const std::vector<std::string> kSlamMetrics = {"front_end.lc_precision", "front_end.lc_recall", "map.lc_tp",
+                                               "map.lc_fp",  "map.lc_precision", "map.lc_recall", "map.ate_rmse_m"};
+// The paper's Table 1: dataset, method, expected loop closures, TP, FP, FN, precision, recall.
+const std::vector<std::string> kPaperMetrics = {"learning.expected", "learning.tp", "learning.fp",
+                                                "learning.fn",       "learning.precision", "learning.recall"};
+const char* const kNamedKeys = "folder, command, dataset, descriptor, preset, backend";
+
+const MetricInfo* findMetric(const std::string& path) {
+  for (const auto& m : kMetrics)
+    if (path == m.path) return &m;
+  return nullptr;
+}
+
+// The value at a dotted path ("learning.tp", "options.vt_match_threshold"), or nullptr.
+const Json* atPath(const Json& j, const std::string& path) {
+  const Json* at = &j;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = path.find('.', start);
+    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!at->is_object()) return nullptr;
+    const auto it = at->find(part);
+    if (it == at->end()) return nullptr;
+    at = &*it;
+    if (dot == std::string::npos) return at;
+    start = dot + 1;
+  }
+}
+
+// A row or column key's value in a run: the named keys, else a path in the
+// run entry, else in the folder's context; nullptr when absent.
+const Json* keyValue(const TableRun& r, const std::string& key, Json& scratch) {
+  if (key == "folder") return &(scratch = r.folder);
+  if (key == "command") return &(scratch = r.command);
+  if (key == "dataset") return &(scratch = r.dataset);
+  if (key == "descriptor") return atPath(r.run, r.command == "bench" ? "label" : "descriptor");
+  if (const Json* v = atPath(r.run, key)) return v;
+  return atPath(r.context, key);
+}
+
+// The text of a key in a run; nullopt when missing (absent or null).
+std::optional<std::string> keyText(const TableRun& r, const std::string& key) {
+  Json scratch;
+  const Json* v = keyValue(r, key, scratch);
+  if (!v || v->is_null()) return std::nullopt;
+  if (v->is_string()) return v->get<std::string>();
+  if (v->is_boolean()) return v->get<bool>() ? "true" : "false";
+  if (v->is_number()) return formatNumber(v->get<double>());
+  throwConfig("key '" + abbreviate(key) + "' is not a single value in " + r.folder + "/results.json (it is " +
+              (v->is_object() ? "an object" : "an array") + "; name a field inside it, e.g. " + key + ".NAME)");
+}
+
+// A metric of a run; nullopt when missing (absent or null, as results.json
+// writes a non-finite number).
+std::optional<double> metricValue(const TableRun& r, const std::string& path) {
+  const Json* v = atPath(r.run, path);
+  if (!v || v->is_null()) return std::nullopt;
+  if (!v->is_number())
+    throwConfig("metric '" + abbreviate(path) + "' is not a number in " + r.folder + "/results.json");
+  return v->get<double>();
+}
+
+// A path without "." or ".." parts and without a trailing '/'.
+fs::path trimmed(const std::string& path) {
+  fs::path p = fs::path(path).lexically_normal();
+  return p.filename().empty() ? p.parent_path() : p;
+}
+
+// The short name of a folder's dataset: "synthetic WxH", "PARENT REF/QUERY"
+// for two traversals in one folder, else the last two parts of its path.
+std::string datasetName(const Json& d) {
+  const auto text = [&](const char* key) { return d.contains(key) && d[key].is_string() ? d[key].get<std::string>() : ""; };
+  if (text("source") == "synthetic" && d.contains("synthetic")) {
+    const Json& s = d["synthetic"];
+    return "synthetic " + s.value("width", Json()).dump() + "x" + s.value("height", Json()).dump();
+  }
+  if (text("posing") == "two_traversals") {
+    const fs::path ref = trimmed(text("ref")), query = trimmed(text("query"));
+    const std::string pair = ref.filename().string() + "/" + query.filename().string();
+    const bool together = ref.parent_path() == query.parent_path() && !ref.parent_path().filename().empty();
+    return together ? ref.parent_path().filename().string() + " " + pair : pair;
+  }
+  if (d.value("replay", false)) return "replay " + trimmed(text("source")).filename().string();
+  const fs::path source = trimmed(text("source"));
+  const std::string parent = source.parent_path().filename().string();
+  return parent.empty() ? source.filename().string() : parent + "/" + source.filename().string();
+}
+
+[[noreturn]] void incomplete(const fs::path& file, const std::string& what) {
+  throwInput(file.string() + ": incomplete results.json: " + what);
+}
+
+}  // namespace
+
+std::vector<TableRun> readRunFolder(const fs::path& folder) {
+  const std::string name = folder.string();
+  std::error_code ec;
+  if (!fs::exists(folder, ec)) throwInput(name + ": no such folder");
+  if (!fs::is_directory(folder, ec)) throwInput(name + ": not a folder (give run folders)");
+  const std::string command = runFolderCommand(folder);
+  if (command.empty()) throwInput(name + ": not a RatVision run folder (no " + kRunMarker + " marker)");
+  if (command != "bench" && command != "slam")
+    throwInput(name + ": written by `ratvision " + abbreviate(command) + "`; tables read bench and slam run folders");
+  const fs::path file = folder / "results.json";
+  if (!fs::exists(file, ec)) throwInput(name + ": no results.json (the run did not finish)");
+  const Json j = readJsonFile(file, ErrorKind::kInput);
+  if (!j.is_object()) incomplete(file, "not a JSON object");
+  for (const char* k : {"dataset", "config"})
+    if (!j.contains(k) || !j[k].is_object()) incomplete(file, std::string("no \"") + k + "\" object");
+  if (!j.contains("runs") || !j["runs"].is_array() || j["runs"].empty()) incomplete(file, "no \"runs\"");
+  const std::vector<const char*> required = command == "bench" ? std::vector<const char*>{"label", "descriptor"}
+                                                               : std::vector<const char*>{"descriptor", "backend", "map"};
+  Json context = j;
+  context.erase("runs");
+  Json dataset = j["dataset"];
+  dataset.erase("odometry");  // a slam run's choice of method, not data
+  std::vector<TableRun> runs;
+  for (size_t i = 0; i < j["runs"].size(); ++i) {
+    const Json& run = j["runs"][i];
+    for (const char* k : required)
+      if (!run.is_object() || !run.contains(k))
+        incomplete(file, "run " + std::to_string(i) + " has no \"" + k + "\"");
+    runs.push_back({name, command, datasetName(dataset), dataset, run, context});
+  }
+  return runs;
+}
+
+Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
+  if (runs.empty()) throwConfig("no runs to tabulate");
+  if (spec.paper && (!spec.rows.empty() || !spec.columns.empty() || !spec.metrics.empty()))
+    throwConfig("--style paper fixes the rows (dataset, method) and metrics: drop --rows, --columns and --metrics");
+  if (!spec.columns.empty() && std::count(spec.rows.begin(), spec.rows.end(), spec.columns))
+    throwConfig("key '" + abbreviate(spec.columns) + "' is both in --rows and --columns");
+  if (spec.digits && (*spec.digits < 0 || *spec.digits > 12)) throwConfig("digits must be in [0, 12]");
+  const int digits = spec.digits.value_or(spec.paper ? 1 : 3);
+
+  bool any_bench = false, any_slam = false;
+  std::vector<std::string> names;  // distinct dataset names, in order
+  std::map<std::string, const TableRun*> first_of_name;
+  for (const auto& r : runs) {
+    if (spec.paper && r.command != "bench")
+      throwInput(r.folder + ": a slam run folder; --style paper reads the learning-mode runs of `ratvision bench`");
+    (r.command == "bench" ? any_bench : any_slam) = true;
+    const auto [it, added] = first_of_name.emplace(r.dataset, &r);
+    if (added) names.push_back(r.dataset);
+    if (it->second->dataset_json != r.dataset_json)
+      throwInput(r.folder + ": its dataset '" + r.dataset + "' is not the data of " + it->second->folder +
+                 " under the same name (images, ground truth or synthetic options differ)");
+  }
+
+  std::vector<std::string> keys = spec.rows, metrics = spec.metrics;
+  if (spec.paper) {
+    keys = {"dataset", "descriptor"};
+    metrics = kPaperMetrics;
+  }
+  if (keys.empty()) {
+    if (names.size() > 1 && spec.columns != "dataset") keys.push_back("dataset");
+    keys.push_back("descriptor");
+    if (any_slam && spec.columns != "backend") keys.push_back("backend");
+  }
+  if (metrics.empty()) {
+    if (any_bench) metrics = kBenchMetrics;
+    if (any_slam) metrics.insert(metrics.end(), kSlamMetrics.begin(), kSlamMetrics.end());
+  }
+  const bool dataset_key = std::count(keys.begin(), keys.end(), "dataset") > 0;
+  if (!dataset_key && spec.columns != "dataset" && names.size() > 1) {
+    for (const auto& r : runs)
+      if (r.dataset != names[0])
+        throwInput(r.folder + ": dataset '" + r.dataset + "' differs from '" + names[0] + "' of " + runs[0].folder +
+                   "; add dataset to --rows or --columns to compare datasets");
+  }
+
+  // Every key and metric the user named is in some run (a typo is in none);
+  // a default one may be in none (every run skipped): its cells are missing.
+  std::vector<std::string> named_keys = spec.rows;
+  if (!spec.columns.empty()) named_keys.push_back(spec.columns);
+  for (const auto& k : named_keys) {
+    Json scratch;
+    if (std::none_of(runs.begin(), runs.end(), [&](const TableRun& r) { return keyValue(r, k, scratch) != nullptr; }))
+      throwConfig("key '" + abbreviate(k) + "' is in none of the runs; keys: " + kNamedKeys +
+                  ", or a path in results.json such as options.NAME or config.NAME");
+  }
+  std::vector<bool> integer(metrics.size(), true);
+  for (size_t m = 0; m < metrics.size(); ++m) {
+    if (!spec.metrics.empty() &&
+        std::none_of(runs.begin(), runs.end(), [&](const TableRun& r) { return atPath(r.run, metrics[m]); }))
+      throwConfig("metric '" + abbreviate(metrics[m]) +
+                  "' is in none of the runs; a metric is a path in a run of results.json, such as retrieval.auc, "
+                  "learning.tp or map.lc_recall (docs/tables.md lists them)");
+    for (const auto& r : runs) {
+      const Json* v = atPath(r.run, metrics[m]);
+      if (v && !v->is_null() && !v->is_number_integer()) integer[m] = false;
+    }
+  }
+
+  // Pivot values, then rows in order of first appearance, grouped by their first key.
+  std::vector<std::optional<std::string>> pivots;
+  std::vector<size_t> pivot_of(runs.size(), 0);
+  for (size_t i = 0; i < runs.size() && !spec.columns.empty(); ++i) {
+    const auto v = keyText(runs[i], spec.columns);
+    const auto it = std::find(pivots.begin(), pivots.end(), v);
+    pivot_of[i] = static_cast<size_t>(it - pivots.begin());
+    if (it == pivots.end()) pivots.push_back(v);
+  }
+  if (pivots.empty()) pivots.push_back(std::nullopt);
+  using RowKey = std::vector<std::optional<std::string>>;
+  std::vector<RowKey> row_keys;
+  std::vector<size_t> row_of(runs.size());
+  for (size_t i = 0; i < runs.size(); ++i) {
+    RowKey k;
+    for (const auto& key : keys) k.push_back(keyText(runs[i], key));
+    const auto it = std::find(row_keys.begin(), row_keys.end(), k);
+    row_of[i] = static_cast<size_t>(it - row_keys.begin());
+    if (it == row_keys.end()) row_keys.push_back(k);
+  }
+  std::vector<size_t> order(row_keys.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto group_rank = [&](size_t row) {
+    for (size_t i = 0; i < row_keys.size(); ++i)
+      if (row_keys[i][0] == row_keys[row][0]) return i;
+    return row;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return group_rank(a) < group_rank(b); });
+  std::vector<size_t> position(order.size());
+  for (size_t i = 0; i < order.size(); ++i) position[order[i]] = i;
+
+  Table t;
+  t.key_columns = keys.size();
+  for (const auto& k : keys) {
+    TableColumn c;
+    c.header = spec.paper ? (k == "dataset" ? "Dataset" : "Method") : k;
+    t.columns.push_back(c);
+  }
+  for (const auto& p : pivots) {
+    for (size_t m = 0; m < metrics.size(); ++m) {
+      TableColumn c;
+      c.metric = true;
+      c.integer = integer[m];
+      const MetricInfo* info = findMetric(metrics[m]);
+      c.header = info ? info->header : metrics[m];
+      c.better = info ? info->better : Better::kNone;
+      if (spec.paper) {
+        c.percent = metrics[m] == "learning.precision" || metrics[m] == "learning.recall";
+        c.header = metrics[m] == "learning.expected" ? "Expected loop closures"
+                   : c.percent                       ? (metrics[m] == "learning.precision" ? "Precision" : "Recall")
+                                                     : c.header;
+      }
+      if (!spec.columns.empty()) c.header = p.value_or("–") + " " + c.header;
+      t.columns.push_back(c);
+    }
+  }
+  t.rows.assign(row_keys.size(), std::vector<TableCell>(t.columns.size()));
+  for (size_t r = 0; r < row_keys.size(); ++r) {
+    for (size_t k = 0; k < keys.size(); ++k) {
+      TableCell& cell = t.rows[position[r]][k];
+      cell.present = row_keys[r][k].has_value();
+      cell.text = row_keys[r][k].value_or("");
+    }
+  }
+  std::vector<const TableRun*> owner(row_keys.size() * pivots.size(), nullptr);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const TableRun*& o = owner[row_of[i] * pivots.size() + pivot_of[i]];
+    if (o) {
+      std::string list;
+      for (const auto& k : keys) list += (list.empty() ? "" : ",") + k;
+      throwConfig(runs[i].folder + " and " + o->folder + ": two runs give the same row (--rows " + list +
+                  (spec.columns.empty() ? "" : ", --columns " + spec.columns) +
+                  "); add a key that tells them apart, e.g. --rows " + list + ",folder");
+    }
+    o = &runs[i];
+    for (size_t m = 0; m < metrics.size(); ++m) {
+      const std::optional<double> v = metricValue(runs[i], metrics[m]);
+      if (!v) continue;
+      TableColumn& col = t.columns[keys.size() + pivot_of[i] * metrics.size() + m];
+      TableCell& cell = t.rows[position[row_of[i]]][keys.size() + pivot_of[i] * metrics.size() + m];
+      const double shown = col.percent ? *v * 100.0 : *v;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.*f", col.integer ? 0 : digits, shown);
+      cell.present = true;
+      cell.text = col.integer ? formatNumber(shown) : buf;
+      std::from_chars(cell.text.data(), cell.text.data() + cell.text.size(), cell.number);
+    }
+  }
+
+  // The best of each metric column, among the rows of one dataset when the
+  // rows name datasets (comparing TP across datasets would mean nothing).
+  const auto dataset_col = std::find(keys.begin(), keys.end(), "dataset");
+  for (size_t c = keys.size(); c < t.columns.size(); ++c) {
+    if (t.columns[c].better == Better::kNone) continue;
+    std::map<std::string, std::vector<TableCell*>> groups;
+    for (auto& row : t.rows) {
+      if (!row[c].present) continue;
+      groups[dataset_col == keys.end() ? "" : row[dataset_col - keys.begin()].text].push_back(&row[c]);
+    }
+    for (auto& [name, cells] : groups) {
+      if (cells.size() < 2) continue;  // one value is no comparison
+      double best = cells[0]->number;
+      for (const TableCell* cell : cells)
+        best = t.columns[c].better == Better::kHigher ? std::max(best, cell->number) : std::min(best, cell->number);
+      for (TableCell* cell : cells) cell->best = cell->number == best;
+    }
+  }
+  return t;
+}
+
+}  // namespace ratvision::eval
