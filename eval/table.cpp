@@ -216,9 +216,12 @@ Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
     metrics = kPaperMetrics;
   }
   if (keys.empty()) {
-    if (names.size() > 1 && spec.columns != "dataset") keys.push_back("dataset");
-    keys.push_back("descriptor");
-    if (any_slam && spec.columns != "backend") keys.push_back("backend");
+    // dataset, descriptor, backend: those that tell runs apart, but the pivoted one.
+    for (const char* k : {"dataset", "descriptor", "backend"}) {
+      const bool wanted = std::string(k) == "dataset" ? names.size() > 1 : std::string(k) == "descriptor" || any_slam;
+      if (wanted && spec.columns != k) keys.push_back(k);
+    }
+    if (keys.empty()) keys.push_back("dataset");
   }
   if (metrics.empty()) {
     if (any_bench) metrics = kBenchMetrics;

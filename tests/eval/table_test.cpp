@@ -181,6 +181,11 @@ TEST(Table, SeveralDatasetsAreGroupedAndBestIsFoundWithinEach) {
   EXPECT_EQ(formatCsv(p), "descriptor,one TP,two TP\na,5,50\nb,6,40\n");
   EXPECT_EQ(bests(p, 1), (std::vector<bool>{false, true}));
   EXPECT_EQ(bests(p, 2), (std::vector<bool>{true, false}));
+
+  // Pivoting a default row key takes it out of the rows.
+  spec.rows.clear();
+  spec.columns = "descriptor";
+  EXPECT_EQ(formatCsv(buildTable(runs, spec)), "dataset,a TP,b TP\none,5,6\ntwo,50,40\n");
 }
 
 TEST(Table, PaperStyleHasTheColumnsOfTheFtRatSlamTable) {
