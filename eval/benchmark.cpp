@@ -22,26 +22,45 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+using Values = std::vector<std::optional<descriptors::DescriptorValue>>;  // per frame, refs first
+
 struct ActiveRun {
   std::unique_ptr<descriptors::Descriptor> descriptor;
-  std::vector<std::optional<descriptors::DescriptorValue>> values;  // per frame, refs first
-  std::vector<bool> blank;                                          // per frame: no visual input
-  double describe_ms = 0.0;
-  size_t described = 0;
+  size_t group = 0;             // the describe group whose values it uses
+  size_t retrieval_from = 0;    // the run whose retrieval it reuses (itself: it runs its own)
+  std::vector<bool> blank;      // per frame: no visual input (by its own isBlank)
 };
 
+// Runs whose options differ only in matching keys (Descriptor::matchingKeys)
+// compute the same values: one descriptor computes them for all.
+struct DescribeGroup {
+  size_t first = 0;  // the run whose descriptor computes the values
+  Values values;
+  double describe_ms = 0.0;
+  size_t described = 0;
+  std::atomic<int> tasks_left{0};  // the values are freed when the group's last task ends
+};
+
+// The descriptor's name and resolved options without `dropped`: runs with
+// the same key compute (or retrieve) the same.
+std::string keyWithout(const descriptors::Descriptor& d, const std::vector<std::string>& dropped) {
+  Json options = d.options();
+  for (const auto& k : dropped) options.erase(k);
+  return d.name() + " " + options.dump();
+}
+
 // Retrieval: each query against the eligible entries of one store.
-void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
+void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& out, const Posing& posing,
                   const BenchmarkOptions& options, const ProgressFn& progress) {
   const size_t n_ref = posing.ref->size();
-  const size_t n_all = run.values.size();
+  const size_t n_all = values.size();
   const std::unique_ptr<matching::Store> store = matching::createStore(*run.descriptor, options.store_path);
   // Store entries are the reference frames (two traversals) or all frames.
   const size_t n_entries_frames = posing.twoTraversals() ? n_ref : n_all;
   std::vector<uint32_t> entry_frame;
   for (size_t f = 0; f < n_entries_frames; ++f) {
-    if (!run.values[f]) continue;
-    store->add(*run.values[f]);
+    if (!values[f]) continue;
+    store->add(*values[f]);
     entry_frame.push_back(static_cast<uint32_t>(f));
   }
   const size_t q_begin = posing.twoTraversals() ? n_ref : 0;
@@ -57,7 +76,7 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
   for (size_t qi = 0; qi < n_queries; ++qi) {
     const size_t f = q_begin + qi;
     if (progress && qi % 64 == 0) progress(out.spec.label + ": retrieval", qi, n_queries);
-    if (!run.values[f]) continue;  // undecodable
+    if (!values[f]) continue;  // undecodable
     matching::QueryMatches qm;
     qm.query = static_cast<uint32_t>(qi);
     size_t ref_end = posing.twoTraversals() ? n_ref : (f > posing.min_gap ? f - posing.min_gap : 0);
@@ -66,7 +85,7 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
         std::lower_bound(entry_frame.begin(), entry_frame.end(), ref_end) - entry_frame.begin());
     if (entries_end > 0 && !run.blank[f]) {  // a blank query claims nothing
       std::vector<matching::Match> all;
-      qm.best = store->best(*run.values[f], entries_end, options.top_k, keep_matrix ? &all : nullptr);
+      qm.best = store->best(*values[f], entries_end, options.top_k, keep_matrix ? &all : nullptr);
       for (auto& m : qm.best) m.id = entry_frame[m.id];
       for (const auto& m : all) {
         out.distances(static_cast<int>(qi), static_cast<int>(entry_frame[m.id])) = static_cast<float>(m.error);
@@ -80,16 +99,16 @@ void runRetrieval(ActiveRun& run, DescriptorResult& out, const Posing& posing,
 }
 
 // Learning: RatSLAM local view cells over the whole sequence, refs first.
-void runLearning(ActiveRun& run, DescriptorResult& out, const BenchmarkOptions& options,
+void runLearning(const ActiveRun& run, const Values& values, DescriptorResult& out, const BenchmarkOptions& options,
                  const datasets::GroundTruth& gt, size_t min_gap, const ProgressFn& progress) {
   const std::unique_ptr<matching::Store> store = matching::createStore(*run.descriptor, options.store_path);
   matching::LocalViewCells cells(*store, run.descriptor->matchThreshold(), run.descriptor->learningRules());
   auto t0 = Clock::now();
   size_t timed = 0;
-  for (size_t f = 0; f < run.values.size(); ++f) {
-    if (progress && f % 64 == 0) progress(out.spec.label + ": learning", f, run.values.size());
-    if (!run.values[f]) continue;
-    out.events.push_back(cells.observe(*run.values[f], static_cast<uint32_t>(f), run.blank[f]));
+  for (size_t f = 0; f < values.size(); ++f) {
+    if (progress && f % 64 == 0) progress(out.spec.label + ": learning", f, values.size());
+    if (!values[f]) continue;
+    out.events.push_back(cells.observe(*values[f], static_cast<uint32_t>(f), run.blank[f]));
     ++timed;
   }
   out.timings.learning_ms_per_frame = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
@@ -117,11 +136,37 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     result.runs[i].spec = specs[i];
     runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options, specs[i].where);
     result.runs[i].resolved_options = runs[i].descriptor->options();
-    runs[i].values.resize(n_all);
     runs[i].blank.resize(n_all, false);
   }
+  // Which runs share values and retrieval, among those that fit the images
+  // (decided at the first decoded frame).
+  std::vector<std::unique_ptr<DescribeGroup>> groups;
+  auto formGroups = [&] {
+    std::vector<std::string> describe_keys, retrieval_keys;
+    std::vector<size_t> retrieval_runs;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (!result.runs[i].skipped.empty()) continue;
+      const descriptors::Descriptor& d = *runs[i].descriptor;
+      const std::string dk = keyWithout(d, d.matchingKeys());
+      const auto g = std::find(describe_keys.begin(), describe_keys.end(), dk);
+      runs[i].group = static_cast<size_t>(g - describe_keys.begin());
+      if (g == describe_keys.end()) {
+        describe_keys.push_back(dk);
+        groups.push_back(std::make_unique<DescribeGroup>());
+        groups.back()->first = i;
+        groups.back()->values.resize(n_all);
+      }
+      const std::string rk = keyWithout(d, {d.thresholdKey()});
+      const auto r = std::find(retrieval_keys.begin(), retrieval_keys.end(), rk);
+      runs[i].retrieval_from = r == retrieval_keys.end() ? i : retrieval_runs[static_cast<size_t>(r - retrieval_keys.begin())];
+      if (r == retrieval_keys.end()) {
+        retrieval_keys.push_back(rk);
+        retrieval_runs.push_back(i);
+      }
+    }
+  };
 
-  // Decode each frame once and describe it with every descriptor.
+  // Decode each frame once and describe it once per group.
   cv::Size size;
   double decode_ms = 0.0;
   for (size_t f = 0; f < n_all; ++f) {
@@ -147,18 +192,20 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
           result.runs[i].skipped = e.what();
         }
       }
+      formGroups();
     } else if (image.size() != size) {
       throwInput(locationAt(f) + ": image is " + std::to_string(image.cols) + "x" +
                  std::to_string(image.rows) + ", the first frame is " + std::to_string(size.width) +
                  "x" + std::to_string(size.height));
     }
-    for (size_t i = 0; i < runs.size(); ++i) {
-      if (!result.runs[i].skipped.empty()) continue;
+    for (auto& g : groups) {
       auto t1 = Clock::now();
-      runs[i].values[f] = runs[i].descriptor->compute(image);
-      runs[i].blank[f] = runs[i].descriptor->isBlank(*runs[i].values[f]);
-      runs[i].describe_ms += msSince(t1);
-      ++runs[i].described;
+      g->values[f] = runs[g->first].descriptor->compute(image);
+      g->describe_ms += msSince(t1);
+      ++g->described;
+    }
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (result.runs[i].skipped.empty()) runs[i].blank[f] = runs[i].descriptor->isBlank(*groups[runs[i].group]->values[f]);
     }
   }
   if (size.empty()) throwInput(posing.ref->source() + ": no frame could be decoded");
@@ -166,42 +213,59 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
 
   const datasets::GroundTruth learning_gt =
       posing.twoTraversals() ? posing.gt->asOneSequence() : *posing.gt;
-  // Retrieval and learning of every run are independent tasks (each has
-  // its own store): worker threads take the next task when they finish one.
+  // Retrieval (once per run that others reuse) and learning of every run are
+  // independent tasks (each has its own store): worker threads take the
+  // next task when they finish one.
   std::mutex progress_mutex;
   const ProgressFn locked_progress = [&](const std::string& stage, size_t done, size_t total) {
     if (!progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(stage, done, total);
   };
-  std::vector<std::atomic<int>> tasks_left(runs.size());
-  const size_t tasks_per_run = options.retrieval ? 2 : 1;
-  for (auto& t : tasks_left) t = static_cast<int>(tasks_per_run);
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t task = next++; task < tasks_per_run * runs.size(); task = next++) {
-      const size_t i = task / tasks_per_run;
-      DescriptorResult& out = result.runs[i];
-      if (!out.skipped.empty()) continue;
-      if (options.retrieval && task % 2 == 0) {
-        runRetrieval(runs[i], out, posing, options, locked_progress);
-      } else {
-        runLearning(runs[i], out, options, learning_gt, posing.min_gap, locked_progress);
-      }
-      if (--tasks_left[i] == 0) runs[i].values.clear();  // free the descriptors once both are done
-    }
+  struct Task {
+    size_t run;
+    bool retrieval;
   };
+  std::vector<Task> tasks;
   for (size_t i = 0; i < runs.size(); ++i) {
     DescriptorResult& out = result.runs[i];
     if (!out.skipped.empty()) continue;
-    out.timings.describe_ms_per_frame = runs[i].describe_ms / static_cast<double>(runs[i].described);
+    const DescribeGroup& g = *groups[runs[i].group];
+    out.timings.describe_ms_per_frame = g.describe_ms / static_cast<double>(g.described);
     out.blank_frames = static_cast<size_t>(std::count(runs[i].blank.begin(), runs[i].blank.end(), true));
+    if (options.retrieval && runs[i].retrieval_from == i) tasks.push_back({i, true});
+    tasks.push_back({i, false});
   }
-  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, tasks_per_run * runs.size()));
+  for (const Task& t : tasks) ++groups[runs[t.run].group]->tasks_left;
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t k = next++; k < tasks.size(); k = next++) {
+      const size_t i = tasks[k].run;
+      DescribeGroup& g = *groups[runs[i].group];
+      if (tasks[k].retrieval) {
+        runRetrieval(runs[i], g.values, result.runs[i], posing, options, locked_progress);
+      } else {
+        runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap, locked_progress);
+      }
+      if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done
+    }
+  };
+  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, tasks.size()));
   std::vector<std::future<void>> workers;
   for (size_t t = 1; t < n_threads; ++t) workers.push_back(std::async(std::launch::async, worker));
   worker();
   for (auto& w : workers) w.get();  // rethrows a worker's error
+  // Runs that differ from an earlier one only in the threshold have its
+  // matches, scored at their own threshold.
+  for (size_t i = 0; i < runs.size(); ++i) {
+    DescriptorResult& out = result.runs[i];
+    if (!options.retrieval || !out.skipped.empty() || runs[i].retrieval_from == i) continue;
+    const DescriptorResult& from = result.runs[runs[i].retrieval_from];
+    out.matches = from.matches;
+    out.distances = from.distances;
+    out.timings.retrieval_ms_per_query = from.timings.retrieval_ms_per_query;
+    out.retrieval = evaluateRetrieval(out.matches, *posing.gt, runs[i].descriptor->matchThreshold());
+  }
   if (progress) progress("done", 1, 1);
   return result;
 }

@@ -645,6 +645,48 @@ TEST(RunBenchmark, ThreadCountChangesNothing) {
                     runBenchmark(specs, t.posing(), optionsFor(StorePath::kExact, 3)));
 }
 
+TEST(RunBenchmark, RunsThatShareValuesOrRetrievalGetWhatEachGetsAlone) {
+  // loose: only the threshold differs from profile (its values and its
+  // retrieval are profile's); shifted: a matching key (values shared,
+  // retrieval its own); narrow: a descriptor option (nothing shared); the
+  // second gabor: only blank_threshold (values shared).
+  DescriptorSpec shifted = profileSpec("shifted"), narrow = profileSpec("narrow");
+  shifted.options["vt_shift_match"] = 1;
+  narrow.options["template_x_size"] = 2;
+  DescriptorSpec gabor, gabor_blank;
+  gabor.label = "gabor";
+  gabor.descriptor = gabor_blank.descriptor = "gabor_grid";
+  gabor_blank.label = "gabor_blank";
+  gabor_blank.options = {{"blank_threshold", 0.0}};  // never blank
+  const std::vector<DescriptorSpec> specs = {profileSpec(), profileSpec("loose", 0.1), shifted, narrow, gabor,
+                                             gabor_blank};
+  for (bool two : {true, false}) {
+    SCOPED_TRACE(two ? "two traversals" : "one sequence");
+    TwoTraversals c;
+    OneSequence o;
+    const BenchmarkResult all = runBenchmark(specs, two ? c.posing() : o.posing(), optionsFor(StorePath::kFast, 2));
+    for (size_t i = 0; i < specs.size(); ++i) {
+      TwoTraversals d;
+      OneSequence p;
+      BenchmarkResult alone = runBenchmark({specs[i]}, two ? d.posing() : p.posing(), optionsFor(StorePath::kFast));
+      BenchmarkResult one_of_all;
+      one_of_all.runs = {all.runs[i]};
+      expectSameResults(alone, one_of_all);
+    }
+    // The sharing took place: shared work reports one and the same time.
+    const auto& r = all.runs;
+    EXPECT_EQ(r[1].timings.describe_ms_per_frame, r[0].timings.describe_ms_per_frame);
+    EXPECT_EQ(r[2].timings.describe_ms_per_frame, r[0].timings.describe_ms_per_frame);
+    EXPECT_EQ(r[5].timings.describe_ms_per_frame, r[4].timings.describe_ms_per_frame);
+    EXPECT_EQ(r[1].timings.retrieval_ms_per_query, r[0].timings.retrieval_ms_per_query);
+    if (two) {
+      EXPECT_NE(r[1].learning.templates, r[0].learning.templates);  // the thresholds differ
+    }
+    EXPECT_EQ(r[4].blank_frames, two ? 16u : 8u);  // each gabor run by its own blank_threshold
+    EXPECT_EQ(r[5].blank_frames, 0u);
+  }
+}
+
 std::set<std::string> keysOf(const Json& j) {
   std::set<std::string> out;
   for (auto it = j.begin(); it != j.end(); ++it) out.insert(it.key());
