@@ -237,6 +237,16 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     tasks.push_back({i, false});
   }
   for (const Task& t : tasks) ++groups[runs[t.run].group]->tasks_left;
+  // A run is complete when its learning and its retrieval (its own, or the
+  // one it reuses, scored at its own threshold) are done.
+  std::vector<std::atomic<int>> parts_left(runs.size());
+  for (size_t i = 0; i < runs.size(); ++i) parts_left[i] = options.retrieval ? 2 : 1;
+  std::mutex done_mutex;
+  auto partDone = [&](size_t i) {
+    if (--parts_left[i] != 0 || !options.run_done) return;
+    std::lock_guard<std::mutex> lock(done_mutex);
+    options.run_done(i, result.runs[i]);
+  };
   std::atomic<size_t> next{0};
   auto worker = [&] {
     for (size_t k = next++; k < tasks.size(); k = next++) {
@@ -244,9 +254,21 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
       DescribeGroup& g = *groups[runs[i].group];
       if (tasks[k].retrieval) {
         runRetrieval(runs[i], g.values, result.runs[i], posing, options, locked_progress);
+        // Runs that differ from this one only in the threshold have its
+        // matches, scored at their own threshold.
+        for (size_t m = 0; m < runs.size(); ++m) {
+          if (m == i || runs[m].retrieval_from != i || !result.runs[m].skipped.empty()) continue;
+          DescriptorResult& out = result.runs[m];
+          out.matches = result.runs[i].matches;
+          out.distances = result.runs[i].distances;
+          out.timings.retrieval_ms_per_query = result.runs[i].timings.retrieval_ms_per_query;
+          out.retrieval = evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold());
+          partDone(m);
+        }
       } else {
         runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap, locked_progress);
       }
+      partDone(i);
       if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done
     }
   };
@@ -255,17 +277,6 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   for (size_t t = 1; t < n_threads; ++t) workers.push_back(std::async(std::launch::async, worker));
   worker();
   for (auto& w : workers) w.get();  // rethrows a worker's error
-  // Runs that differ from an earlier one only in the threshold have its
-  // matches, scored at their own threshold.
-  for (size_t i = 0; i < runs.size(); ++i) {
-    DescriptorResult& out = result.runs[i];
-    if (!options.retrieval || !out.skipped.empty() || runs[i].retrieval_from == i) continue;
-    const DescriptorResult& from = result.runs[runs[i].retrieval_from];
-    out.matches = from.matches;
-    out.distances = from.distances;
-    out.timings.retrieval_ms_per_query = from.timings.retrieval_ms_per_query;
-    out.retrieval = evaluateRetrieval(out.matches, *posing.gt, runs[i].descriptor->matchThreshold());
-  }
   if (progress) progress("done", 1, 1);
   return result;
 }

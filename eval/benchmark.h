@@ -46,6 +46,8 @@ struct Posing {
   bool twoTraversals() const { return query != nullptr; }
 };
 
+struct DescriptorResult;
+
 struct BenchmarkOptions {
   size_t top_k = 10;  // matches kept per query
   matching::StorePath store_path = matching::StorePath::kFast;
@@ -57,6 +59,10 @@ struct BenchmarkOptions {
   /// learning-mode sequence, refs first), before it is described; `slam`
   /// computes visual odometry here so that each frame is decoded once.
   std::function<void(size_t frame, const cv::Mat& image)> frame_observer;
+  /// Called once per run that ran, as soon as its results are complete
+  /// (from a worker thread, one call at a time), with its index in the
+  /// specs; `tune` appends each finished trial to its log here.
+  std::function<void(size_t run, const DescriptorResult& result)> run_done;
 };
 
 struct Timings {

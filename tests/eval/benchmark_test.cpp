@@ -664,7 +664,22 @@ TEST(RunBenchmark, RunsThatShareValuesOrRetrievalGetWhatEachGetsAlone) {
     SCOPED_TRACE(two ? "two traversals" : "one sequence");
     TwoTraversals c;
     OneSequence o;
-    const BenchmarkResult all = runBenchmark(specs, two ? c.posing() : o.posing(), optionsFor(StorePath::kFast, 2));
+    // run_done reports each run once, complete: as the result holds it.
+    BenchmarkOptions with_done = optionsFor(StorePath::kFast, 2);
+    std::vector<int> calls(specs.size(), 0);
+    std::vector<DescriptorResult> reported(specs.size());
+    with_done.run_done = [&](size_t i, const DescriptorResult& r) {
+      ++calls[i];
+      reported[i] = r;
+    };
+    const BenchmarkResult all = runBenchmark(specs, two ? c.posing() : o.posing(), with_done);
+    EXPECT_EQ(calls, std::vector<int>(specs.size(), 1));
+    for (size_t i = 0; i < specs.size(); ++i) {
+      BenchmarkResult a, b;
+      a.runs = {reported[i]};
+      b.runs = {all.runs[i]};
+      expectSameResults(a, b);
+    }
     for (size_t i = 0; i < specs.size(); ++i) {
       TwoTraversals d;
       OneSequence p;
