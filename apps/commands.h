@@ -59,6 +59,17 @@ struct TableArgs {
   bool force = false, quiet = false;
 };
 
+struct TuneArgs {
+  DataArgs data;
+  std::string space, out, preset, config;
+  std::string metric = "auc", mode, strategy = "grid", shard;
+  size_t trials = 0;  // random: trials drawn
+  uint64_t seed = 1;
+  size_t jobs = 0;  // 0 = one per core
+  std::string store = "fast";
+  bool quiet = false;
+};
+
 void addBenchCommand(CLI::App& app, BenchArgs& args);
 void addDescribeCommand(CLI::App& app, DescribeArgs& args);
 int runDescribe(const DescribeArgs& args);
@@ -72,5 +83,7 @@ int runSynth(const SynthArgs& args);
 int runPresets();
 void addTableCommand(CLI::App& app, TableArgs& args);
 int runTable(const TableArgs& args);
+void addTuneCommand(CLI::App& app, TuneArgs& args);
+int runTune(const TuneArgs& args, const std::string& command_line);
 
 }  // namespace ratvision::apps

@@ -22,3 +22,8 @@ ratvision_add_test(table_cli_test SOURCES table_cli_test.cpp DEPS nlohmann_json:
 target_compile_definitions(table_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(table_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(table_cli_test ratvision)
+
+ratvision_add_test(tune_cli_test SOURCES tune_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(tune_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(tune_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(tune_cli_test ratvision)

@@ -1,0 +1,239 @@
+// `ratvision tune`: a search over descriptor options against ground truth,
+// every finished trial appended to trials.jsonl, resumable, in shards.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "apps/commands.h"
+#include "apps/console.h"
+#include "apps/data_options.h"
+#include "apps/progress.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/output_folder.h"
+#include "eval/tune.h"
+
+namespace ratvision::apps {
+namespace fs = std::filesystem;
+
+void addTuneCommand(CLI::App& app, TuneArgs& a) {
+  CLI::App* c = app.add_subcommand(
+      "tune", "Search descriptor options against ground truth: trials.jsonl (resumable), ranking, best.json");
+  addDataOptions(c, a.data, true);
+  c->add_option("--space", a.space, "Search space JSON {option: [values] | {min, max, step} | {min, max, log, count}}")
+      ->required();
+  c->add_option("--out", a.out, "Tune folder (made, or resumed when it is one of ours)")->required();
+  c->add_option("--preset", a.preset, "Built-in preset to start from (see `ratvision presets`)");
+  c->add_option("--config", a.config, "Descriptor config JSON file to start from (default: intensity_profile)");
+  c->add_option("--metric", a.metric, "Ranking metric: auc, r_at_100p, recall_at_1, max_f1 (retrieval); f1, precision, recall (learning)")
+      ->capture_default_str();
+  c->add_option("--mode", a.mode, "retrieval or learning (default: the metric's)")
+      ->check(CLI::IsMember({"retrieval", "learning"}));
+  c->add_option("--strategy", a.strategy, "grid (every point) or random (--trials points of the grid)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"grid", "random"}));
+  c->add_option("--trials", a.trials, "Random: trials drawn from the grid")->check(integerIn(1, 10'000'000));
+  c->add_option("--seed", a.seed, "Random: seed of the draw")->capture_default_str();
+  c->add_option("--shard", a.shard, "i/N: run only the i-th of N disjoint slices of the trials (1-based)");
+  c->add_option("--jobs", a.jobs, "Trial tasks run in parallel (0 = one per core)")
+      ->capture_default_str()
+      ->check(integerIn(0, 256));
+  c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "exact"}));
+  c->add_flag("--quiet", a.quiet, "No progress output");
+}
+
+namespace {
+
+// The ranking: trials by the metric, best first (ties: lower trial index),
+// a trial whose metric is null last.
+std::vector<Json> ranked(std::vector<Json> trials, const std::string& metric) {
+  auto value = [&](const Json& t) {
+    const Json& v = t["metrics"][metric];
+    return v.is_number() ? v.get<double>() : -std::numeric_limits<double>::infinity();
+  };
+  std::stable_sort(trials.begin(), trials.end(), [&](const Json& a, const Json& b) {
+    const double x = value(a), y = value(b);
+    if (x != y) return x > y;
+    return a["trial"].get<size_t>() < b["trial"].get<size_t>();
+  });
+  return trials;
+}
+
+std::string cellText(const Json& v) {
+  if (v.is_null()) return "";
+  if (v.is_number_float()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4f", v.get<double>());
+    return buf;
+  }
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+}  // namespace
+
+int runTune(const TuneArgs& a, const std::string& command_line) {
+  const datasets::SynthOptions so = checkDataArgs(a.data);
+  // The base configuration and the space: config errors first.
+  if (!a.preset.empty() && !a.config.empty()) throwConfig("give --preset or --config, not both");
+  std::vector<eval::DescriptorSpec> base_specs =
+      namedSpecs(a.preset.empty() ? std::vector<std::string>{} : std::vector<std::string>{a.preset}, a.config);
+  eval::DescriptorSpec base;
+  if (base_specs.empty()) {
+    base.label = base.descriptor = "intensity_profile";
+  } else {
+    base = base_specs[0];
+  }
+  const Json resolved = descriptors::Descriptor::create(base.descriptor, base.options, base.where)->options();
+  const std::vector<eval::SearchDimension> dims = eval::parseSearchSpace(readJsonFile(a.space), resolved, a.space);
+  const auto& names = eval::tuneMetricNames();
+  if (std::find(names.begin(), names.end(), a.metric) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throwConfig("--metric '" + abbreviate(a.metric) + "': valid metrics: " + list);
+  }
+  const bool learning_metric = eval::isLearningMetric(a.metric);
+  const std::string mode = a.mode.empty() ? (learning_metric ? "learning" : "retrieval") : a.mode;
+  if (mode == "learning" && !learning_metric)
+    throwConfig("--metric " + a.metric + " is a retrieval metric; --mode learning ranks by f1, precision or recall");
+  if (mode == "retrieval" && learning_metric)
+    throwConfig("--metric " + a.metric + " is a learning metric; use --mode learning");
+  if (a.strategy == "random" && a.trials == 0) throwConfig("--strategy random needs --trials N");
+  if (a.strategy == "grid" && a.trials != 0) throwConfig("--trials goes with --strategy random; a grid runs every point");
+  const eval::Shard shard = a.shard.empty() ? eval::Shard{} : eval::parseShard(a.shard);
+  std::vector<eval::Trial> trials =
+      a.strategy == "grid" ? eval::gridTrials(dims) : eval::randomTrials(dims, a.trials, a.seed);
+  trials = eval::shardOf(trials, shard);
+  std::vector<eval::DescriptorSpec> specs;
+  for (const eval::Trial& t : trials) {
+    eval::DescriptorSpec s = base;
+    s.label = "trial-" + std::to_string(t.index);
+    for (const auto& [k, v] : t.params.items()) s.options[k] = v;
+    s.where = a.space + ": trial " + std::to_string(t.index) + " " + t.params.dump();
+    descriptors::Descriptor::create(s.descriptor, s.options, s.where);  // a value out of range is a config error now
+    specs.push_back(std::move(s));
+  }
+
+  LoadedData data = loadData(a.data, so, a.quiet, "tune");
+  Json space_json = Json::object();
+  for (const auto& d : dims) space_json[d.key] = d.values;
+  // What the trials belong to: a log of another sweep is refused.
+  const Json sweep = {{"descriptor", base.descriptor}, {"base_options", resolved}, {"space", space_json},
+                      {"dataset", data.dataset},       {"metric", a.metric},      {"mode", mode},
+                      {"strategy", a.strategy},        {"seed", a.strategy == "random" ? Json(a.seed) : Json(nullptr)},
+                      {"trials", a.strategy == "random" ? Json(a.trials) : Json(nullptr)},
+                      {"min_gap", a.data.min_gap},     {"store", a.store}};
+
+  // The folder: made with its log, or resumed when it is a tune folder.
+  const fs::path dir = a.out;
+  const fs::path log_path = dir / "trials.jsonl";
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (runFolderCommand(dir) != "tune" || !fs::exists(log_path))
+      throwOutput(dir.string() + ": not a tune folder (no trials.jsonl); give a new --out");
+  } else {
+    OutputFolder made(dir, false, "tune");
+    writeFileAtomic(made.path() / "trials.jsonl", Json{{"sweep", sweep}}.dump() + "\n");
+    made.commit();
+  }
+  eval::TrialLog log = eval::readTrialLog(log_path);
+  if (log.sweep != sweep) {
+    throwInput(log_path.string() + ": the trials of another sweep (base configuration, dataset, space, metric or "
+               "strategy differ); give a new --out");
+  }
+  if (log.dropped_partial) {
+    fs::resize_file(log_path, log.valid_bytes);
+    if (!a.quiet) std::fprintf(userErr(), "%s: dropped a last line cut short (an interrupted trial); it runs again\n", log_path.c_str());
+  }
+  std::set<size_t> finished;
+  for (const Json& t : log.trials) finished.insert(t["trial"].get<size_t>());
+  std::vector<eval::DescriptorSpec> todo_specs;
+  std::vector<eval::Trial> todo;
+  for (size_t i = 0; i < trials.size(); ++i) {
+    if (finished.count(trials[i].index)) continue;
+    todo.push_back(trials[i]);
+    todo_specs.push_back(specs[i]);
+  }
+  if (!a.quiet) {
+    std::fprintf(userErr(), "ratvision tune: %zu trials in this shard, %zu finished before, %zu to run\n", trials.size(),
+                 trials.size() - todo.size(), todo.size());
+  }
+
+  if (!todo.empty()) {
+    eval::Posing posing;
+    posing.ref = data.ref.get();
+    posing.query = data.query.get();
+    posing.gt = &data.gt;
+    posing.min_gap = a.data.min_gap;
+    eval::BenchmarkOptions options;
+    options.store_path = matching::parseStorePath(a.store);
+    options.threads = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+    options.retrieval = mode == "retrieval";
+    options.max_matrix_frames = 0;  // no distance matrices: nothing draws them
+    options.skip_bad_frames = a.data.skip_bad_frames;
+    std::ofstream out(log_path, std::ios::binary | std::ios::app);
+    if (!out) throwOutput(log_path.string() + ": cannot append");
+    const auto t0 = std::chrono::steady_clock::now();
+    options.run_done = [&](size_t i, const eval::DescriptorResult& r) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      out << eval::trialLine(todo[i], eval::trialMetrics(r, options.retrieval), seconds) << '\n';
+      out.flush();
+      if (!out) throwOutput(log_path.string() + ": cannot append");
+    };
+    Progress progress(a.quiet);
+    eval::runBenchmark(todo_specs, posing, options,
+                       [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
+    progress.finish();
+  }
+
+  // The ranking of every trial of the log (every shard run into this folder).
+  const eval::TrialLog all = eval::readTrialLog(log_path);
+  const std::vector<Json> ranking = ranked(all.trials, a.metric);
+  std::vector<std::string> keys;
+  for (const auto& d : dims) keys.push_back(d.key);
+  const std::vector<std::string> metric_cols = mode == "retrieval"
+                                                   ? std::vector<std::string>{"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"}
+                                                   : std::vector<std::string>{"f1", "precision", "recall", "tp", "fp", "fn"};
+  std::string csv = "rank,trial", md = "| rank | trial |", rule = "|---|---|";
+  for (const auto& k : keys) csv += "," + k, md += " " + k + " |", rule += "---|";
+  for (const auto& m : metric_cols) csv += "," + m, md += " " + m + " |", rule += "---|";
+  csv += "\n";
+  md += "\n" + rule + "\n";
+  for (size_t r = 0; r < ranking.size(); ++r) {
+    const Json& t = ranking[r];
+    std::string c = std::to_string(r + 1) + "," + std::to_string(t["trial"].get<size_t>());
+    std::string m = "| " + std::to_string(r + 1) + " | " + std::to_string(t["trial"].get<size_t>()) + " |";
+    for (const auto& k : keys) c += "," + cellText(t["params"][k]), m += " " + cellText(t["params"][k]) + " |";
+    for (const auto& k : metric_cols) c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
+    csv += c + "\n";
+    md += m + "\n";
+  }
+  writeFileAtomic(dir / "ranking.csv", csv);
+  writeFileAtomic(dir / "ranking.md", md);
+  if (!ranking.empty()) {
+    Json options = base.options;
+    for (const auto& [k, v] : ranking[0]["params"].items()) options[k] = v;
+    const Json best = {{"descriptor", base.descriptor},
+                       {"options", options},
+                       {"source", "ratvision tune: trial " + std::to_string(ranking[0]["trial"].get<size_t>()) +
+                                      " of " + dir.string() + ", best " + a.metric}};
+    writeFileAtomic(dir / "best.json", best.dump(2) + "\n");
+  }
+  // The terminal: the top ten.
+  std::string head;
+  size_t lines = 0;
+  for (size_t p = 0; p < md.size() && lines < 12; ++p) {
+    head += md[p];
+    lines += md[p] == '\n';
+  }
+  std::fputs(head.c_str(), stdout);
+  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%zu trials ranked; %s)\n", dir.c_str(), ranking.size(), command_line.c_str());
+  return 0;
+}
+
+}  // namespace ratvision::apps

@@ -1,0 +1,147 @@
+// End-to-end tests of `ratvision tune`: the ranking and its best trial
+// against `bench`, resuming a log cut short, shards, bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/apps/cli_support.h"
+
+namespace {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using namespace ratvision::testing;
+
+const std::string& world() {
+  static const std::string args = "--synth-config " + writeFile("tune_world.json", R"({"width": 160, "height": 120})").string();
+  return args;
+}
+
+const fs::path& spaceFile() {
+  static const fs::path p = writeFile("space.json", R"({"vt_match_threshold": {"min": 0.05, "max": 0.1, "step": 0.025},
+                                                         "vt_shift_match": [2, 5]})");
+  return p;
+}
+
+Result tune(const fs::path& out, const std::string& extra = "") {
+  return run("tune --quiet " + world() + " --space " + spaceFile().string() + " --out " + out.string() + " " + extra);
+}
+
+// trial index -> metrics, from a log.
+std::map<size_t, Json> trialMetrics(const fs::path& dir) {
+  std::map<size_t, Json> out;
+  std::ifstream in(dir / "trials.jsonl");
+  std::string line;
+  std::getline(in, line);  // the sweep
+  while (std::getline(in, line)) {
+    const Json j = Json::parse(line);
+    out[j["trial"].get<size_t>()] = j["metrics"];
+  }
+  return out;
+}
+
+TEST(TuneCli, RanksEveryTrialAndItsBestIsWhatBenchGets) {
+  const fs::path dir = fresh("tune_rank");
+  const Result r = tune(dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto metrics = trialMetrics(dir);
+  ASSERT_EQ(metrics.size(), 6u);  // 3 thresholds x 2 shifts
+  const auto rows = csvRows(dir / "ranking.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const double prev = metrics.at(std::stoul(rows[i - 1][1]))["auc"], cur = metrics.at(std::stoul(rows[i][1]))["auc"];
+    EXPECT_GE(prev, cur) << i;  // best first
+  }
+  // best.json is the top trial as a config file: bench gets its numbers exactly.
+  const fs::path bench = fresh("tune_bench");
+  ASSERT_EQ(run("bench --quiet " + world() + " --config " + (dir / "best.json").string() + " --out " + bench.string()).status, 0);
+  const Json b = Json::parse(slurp(bench / "results.json"))["runs"][0];
+  const Json& top = metrics.at(std::stoul(rows[0][1]));
+  EXPECT_EQ(b["retrieval"]["auc"], top["auc"]);
+  EXPECT_EQ(b["retrieval"]["r_at_100p"], top["r_at_100p"]);
+  EXPECT_EQ(b["learning"]["precision"], top["precision"]);
+  EXPECT_EQ(b["learning"]["tp"], top["tp"]);
+  EXPECT_EQ(b["learning"]["fp"], top["fp"]);
+}
+
+TEST(TuneCli, ALogCutShortIsResumedToTheSameRanking) {
+  const fs::path whole = fresh("tune_whole"), cut = fresh("tune_cut");
+  ASSERT_EQ(tune(whole).status, 0);
+  ASSERT_EQ(tune(cut).status, 0);
+  // Keep the sweep and two trials, then half a line: as a kill mid-write leaves it.
+  std::ifstream in(cut / "trials.jsonl");
+  std::string sweep, t1, t2, t3;
+  std::getline(in, sweep), std::getline(in, t1), std::getline(in, t2), std::getline(in, t3);
+  in.close();
+  std::ofstream(cut / "trials.jsonl", std::ios::trunc) << sweep << "\n" << t1 << "\n" << t2 << "\n" << t3.substr(0, t3.size() / 2);
+  const Result r = run("tune " + world() + " --space " + spaceFile().string() + " --out " + cut.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("dropped a last line cut short"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("6 trials in this shard, 2 finished before, 4 to run"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(cut / "ranking.csv"), slurp(whole / "ranking.csv"));
+  EXPECT_EQ(slurp(cut / "best.json").substr(0, 80), slurp(whole / "best.json").substr(0, 80));
+  EXPECT_EQ(trialMetrics(cut), trialMetrics(whole));
+}
+
+TEST(TuneCli, ThreeShardsTogetherAreTheWholeSweep) {
+  const fs::path whole = fresh("tune_all");
+  ASSERT_EQ(tune(whole).status, 0);
+  std::map<size_t, Json> merged;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path dir = fresh("tune_shard" + std::to_string(i));
+    ASSERT_EQ(tune(dir, "--shard " + std::to_string(i) + "/3").status, 0);
+    const auto part = trialMetrics(dir);
+    EXPECT_EQ(part.size(), 2u);
+    for (const auto& [k, v] : part) EXPECT_TRUE(merged.emplace(k, v).second) << "trial " << k << " in two shards";
+  }
+  EXPECT_EQ(merged, trialMetrics(whole));
+}
+
+TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
+  const fs::path unknown = writeFile("bad_space.json", R"({"vt_treshold": [0.1]})");
+  const fs::path other = writeFile("other_space.json", R"({"vt_match_threshold": [0.05]})");
+  struct Case {
+    std::string args;
+    int status;
+    std::string names;
+  };
+  const Case cases[] = {
+      {"--space " + unknown.string(), 3, unknown.string() + ": unknown option 'vt_treshold'; valid options:"},
+      {"--space " + spaceFile().string() + " --shard 3/2", 3, "--shard '3/2'"},
+      {"--space " + spaceFile().string() + " --shard 0/0", 3, "--shard '0/0'"},
+      {"--space " + spaceFile().string() + " --metric auroc", 3, "--metric 'auroc': valid metrics: auc"},
+      {"--space " + spaceFile().string() + " --metric f1 --mode retrieval", 3, "--metric f1 is a learning metric"},
+      {"--space " + spaceFile().string() + " --strategy random", 3, "--strategy random needs --trials N"},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = fresh("tune_bad");
+    const Result r = run("tune --quiet " + world() + " " + c.args + " --out " + out.string());
+    EXPECT_EQ(r.status, c.status) << c.args << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // A folder of another sweep is refused and left as it was.
+  const fs::path dir = fresh("tune_other");
+  ASSERT_EQ(tune(dir).status, 0);
+  const std::string log = slurp(dir / "trials.jsonl");
+  const Result r = run("tune --quiet " + world() + " --space " + other.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find((dir / "trials.jsonl").string() + ": the trials of another sweep"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "trials.jsonl"), log);
+  // A folder that is not ours is not written into.
+  const fs::path mine = fresh("tune_users");
+  fs::create_directories(mine);
+  writeFile("tune_users/notes.txt", "mine");
+  const Result u = tune(mine);
+  EXPECT_EQ(u.status, 5) << u.err;
+  EXPECT_NE(u.err.find("not a tune folder"), std::string::npos) << u.err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(mine), fs::directory_iterator()), 1);
+}
+
+}  // namespace
