@@ -67,6 +67,7 @@ struct TuneArgs {
   uint64_t seed = 1;
   size_t jobs = 0;  // 0 = one per core
   std::string store = "fast";
+  std::vector<std::string> merge_folders;  // `tune merge FOLDER...`
   bool quiet = false;
 };
 

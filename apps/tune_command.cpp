@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -24,9 +25,8 @@ void addTuneCommand(CLI::App& app, TuneArgs& a) {
   CLI::App* c = app.add_subcommand(
       "tune", "Search descriptor options against ground truth: trials.jsonl (resumable), ranking, best.json");
   addDataOptions(c, a.data, true);
-  c->add_option("--space", a.space, "Search space JSON {option: [values] | {min, max, step} | {min, max, log, count}}")
-      ->required();
-  c->add_option("--out", a.out, "Tune folder (made, or resumed when it is one of ours)")->required();
+  c->add_option("--space", a.space, "Search space JSON {option: [values] | {min, max, step} | {min, max, log, count}} (required)");
+  c->add_option("--out", a.out, "Tune folder (made, or resumed when it is one of ours) (required)");
   c->add_option("--preset", a.preset, "Built-in preset to start from (see `ratvision presets`)");
   c->add_option("--config", a.config, "Descriptor config JSON file to start from (default: intensity_profile)");
   c->add_option("--metric", a.metric, "Ranking metric: auc, r_at_100p, recall_at_1, max_f1 (retrieval); f1, precision, recall (learning)")
@@ -46,6 +46,10 @@ void addTuneCommand(CLI::App& app, TuneArgs& a) {
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));
   c->add_flag("--quiet", a.quiet, "No progress output");
+  CLI::App* m = c->add_subcommand("merge", "Merge the trials.jsonl of shards of one sweep into one folder and rank them");
+  m->add_option("folders", a.merge_folders, "Tune folders (shards of one sweep)")->required();
+  m->add_option("--out", a.out, "New tune folder")->required();
+  m->add_flag("--quiet", a.quiet, "No progress output");
 }
 
 namespace {
@@ -75,9 +79,95 @@ std::string cellText(const Json& v) {
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
 
+// ranking.csv, ranking.md and best.json of a log's trials in `dir`; returns
+// the Markdown table.
+std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
+  const std::string metric = all.sweep["metric"].get<std::string>();
+  const std::string mode = all.sweep["mode"].get<std::string>();
+  const std::vector<Json> ranking = ranked(all.trials, metric);
+  std::vector<std::string> keys;
+  for (const auto& [k, unused] : all.sweep["space"].items()) keys.push_back(k);
+  const std::vector<std::string> metric_cols = mode == "retrieval"
+                                                   ? std::vector<std::string>{"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"}
+                                                   : std::vector<std::string>{"f1", "precision", "recall", "tp", "fp", "fn"};
+  std::string csv = "rank,trial", md = "| rank | trial |", rule = "|---|---|";
+  for (const auto& k : keys) csv += "," + k, md += " " + k + " |", rule += "---|";
+  for (const auto& m : metric_cols) csv += "," + m, md += " " + m + " |", rule += "---|";
+  csv += "\n";
+  md += "\n" + rule + "\n";
+  for (size_t r = 0; r < ranking.size(); ++r) {
+    const Json& t = ranking[r];
+    std::string c = std::to_string(r + 1) + "," + std::to_string(t["trial"].get<size_t>());
+    std::string m = "| " + std::to_string(r + 1) + " | " + std::to_string(t["trial"].get<size_t>()) + " |";
+    for (const auto& k : keys) c += "," + cellText(t["params"][k]), m += " " + cellText(t["params"][k]) + " |";
+    for (const auto& k : metric_cols) c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
+    csv += c + "\n";
+    md += m + "\n";
+  }
+  writeFileAtomic(dir / "ranking.csv", csv);
+  writeFileAtomic(dir / "ranking.md", md);
+  if (!ranking.empty()) {
+    Json options = all.sweep["base_options"];
+    for (const auto& [k, v] : ranking[0]["params"].items()) options[k] = v;
+    const Json best = {{"descriptor", all.sweep["descriptor"]},
+                       {"options", options},
+                       {"source", "ratvision tune: trial " + std::to_string(ranking[0]["trial"].get<size_t>()) +
+                                      " of " + dir.string() + ", best " + metric}};
+    writeFileAtomic(dir / "best.json", best.dump(2) + "\n");
+  }
+  return md;
+}
+
+// Prints the head of the ranking (the header and the top ten).
+void printTop(const std::string& md) {
+  std::string head;
+  size_t lines = 0;
+  for (size_t p = 0; p < md.size() && lines < 12; ++p) {
+    head += md[p];
+    lines += md[p] == '\n';
+  }
+  std::fputs(head.c_str(), stdout);
+}
+
+int runTuneMerge(const TuneArgs& a) {
+  eval::TrialLog merged;
+  std::map<size_t, Json> by_index;
+  for (const std::string& f : a.merge_folders) {
+    const fs::path log_path = fs::path(f) / "trials.jsonl";
+    if (runFolderCommand(f) != "tune" || !fs::exists(log_path)) throwInput(f + ": not a tune folder (no trials.jsonl)");
+    const eval::TrialLog log = eval::readTrialLog(log_path);
+    if (merged.sweep.is_null()) {
+      merged.sweep = log.sweep;
+    } else if (log.sweep != merged.sweep) {
+      throwInput(f + ": a shard of another sweep than " + a.merge_folders[0] + " (base configuration, dataset, space, metric or strategy differ)");
+    }
+    for (const Json& t : log.trials) {
+      const size_t i = t["trial"].get<size_t>();
+      const auto [it, added] = by_index.emplace(i, t);
+      if (!added && it->second["metrics"] != t["metrics"])
+        throwInput(f + ": trial " + std::to_string(i) + " has other metrics than in an earlier folder");
+    }
+  }
+  std::string text = Json{{"sweep", merged.sweep}}.dump() + "\n";
+  for (const auto& [i, t] : by_index) {
+    merged.trials.push_back(t);
+    text += t.dump() + "\n";
+  }
+  OutputFolder out(a.out, false, "tune");
+  writeFileAtomic(out.path() / "trials.jsonl", text);
+  const std::string md = writeRanking(out.path(), merged);
+  out.commit();
+  printTop(md);
+  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%zu trials of %zu folders)\n", out.target().c_str(), by_index.size(), a.merge_folders.size());
+  return 0;
+}
+
 }  // namespace
 
 int runTune(const TuneArgs& a, const std::string& command_line) {
+  if (!a.merge_folders.empty()) return runTuneMerge(a);
+  if (a.space.empty()) throwConfig("tune needs --space FILE");
+  if (a.out.empty()) throwConfig("tune needs --out DIR");
   const datasets::SynthOptions so = checkDataArgs(a.data);
   // The base configuration and the space: config errors first.
   if (!a.preset.empty() && !a.config.empty()) throwConfig("give --preset or --config, not both");
@@ -191,48 +281,9 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
     progress.finish();
   }
 
-  // The ranking of every trial of the log (every shard run into this folder).
-  const eval::TrialLog all = eval::readTrialLog(log_path);
-  const std::vector<Json> ranking = ranked(all.trials, a.metric);
-  std::vector<std::string> keys;
-  for (const auto& d : dims) keys.push_back(d.key);
-  const std::vector<std::string> metric_cols = mode == "retrieval"
-                                                   ? std::vector<std::string>{"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"}
-                                                   : std::vector<std::string>{"f1", "precision", "recall", "tp", "fp", "fn"};
-  std::string csv = "rank,trial", md = "| rank | trial |", rule = "|---|---|";
-  for (const auto& k : keys) csv += "," + k, md += " " + k + " |", rule += "---|";
-  for (const auto& m : metric_cols) csv += "," + m, md += " " + m + " |", rule += "---|";
-  csv += "\n";
-  md += "\n" + rule + "\n";
-  for (size_t r = 0; r < ranking.size(); ++r) {
-    const Json& t = ranking[r];
-    std::string c = std::to_string(r + 1) + "," + std::to_string(t["trial"].get<size_t>());
-    std::string m = "| " + std::to_string(r + 1) + " | " + std::to_string(t["trial"].get<size_t>()) + " |";
-    for (const auto& k : keys) c += "," + cellText(t["params"][k]), m += " " + cellText(t["params"][k]) + " |";
-    for (const auto& k : metric_cols) c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
-    csv += c + "\n";
-    md += m + "\n";
-  }
-  writeFileAtomic(dir / "ranking.csv", csv);
-  writeFileAtomic(dir / "ranking.md", md);
-  if (!ranking.empty()) {
-    Json options = base.options;
-    for (const auto& [k, v] : ranking[0]["params"].items()) options[k] = v;
-    const Json best = {{"descriptor", base.descriptor},
-                       {"options", options},
-                       {"source", "ratvision tune: trial " + std::to_string(ranking[0]["trial"].get<size_t>()) +
-                                      " of " + dir.string() + ", best " + a.metric}};
-    writeFileAtomic(dir / "best.json", best.dump(2) + "\n");
-  }
-  // The terminal: the top ten.
-  std::string head;
-  size_t lines = 0;
-  for (size_t p = 0; p < md.size() && lines < 12; ++p) {
-    head += md[p];
-    lines += md[p] == '\n';
-  }
-  std::fputs(head.c_str(), stdout);
-  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%zu trials ranked; %s)\n", dir.c_str(), ranking.size(), command_line.c_str());
+  const std::string md = writeRanking(dir, eval::readTrialLog(log_path));
+  printTop(md);
+  if (!a.quiet) std::fprintf(userErr(), "wrote %s (%s)\n", dir.c_str(), command_line.c_str());
   return 0;
 }
 

@@ -99,6 +99,14 @@ TEST(TuneCli, ThreeShardsTogetherAreTheWholeSweep) {
     for (const auto& [k, v] : part) EXPECT_TRUE(merged.emplace(k, v).second) << "trial " << k << " in two shards";
   }
   EXPECT_EQ(merged, trialMetrics(whole));
+  // `tune merge` makes one folder of them with the ranking of the whole run.
+  const fs::path out = fresh("tune_merged");
+  const Result m = run("tune merge --quiet " + (tmpRoot() / "tune_shard1").string() + " " +
+                       (tmpRoot() / "tune_shard2").string() + " " + (tmpRoot() / "tune_shard3").string() + " --out " +
+                       out.string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_EQ(trialMetrics(out), trialMetrics(whole));
+  EXPECT_EQ(slurp(out / "ranking.csv"), slurp(whole / "ranking.csv"));
 }
 
 TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
@@ -134,6 +142,14 @@ TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find((dir / "trials.jsonl").string() + ": the trials of another sweep"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir / "trials.jsonl"), log);
+  // Merging folders of two sweeps is refused, nothing made.
+  const fs::path second = fresh("tune_other2"), merged = fresh("tune_merge_bad");
+  ASSERT_EQ(run("tune --quiet " + world() + " --space " + other.string() + " --out " + second.string()).status, 0);
+  const Result mr = run("tune merge --quiet " + dir.string() + " " + second.string() + " --out " + merged.string());
+  EXPECT_EQ(mr.status, 4) << mr.err;
+  EXPECT_EQ(lines(mr.err), 1u) << mr.err;
+  EXPECT_NE(mr.err.find(second.string() + ": a shard of another sweep"), std::string::npos) << mr.err;
+  EXPECT_FALSE(fs::exists(merged));
   // A folder that is not ours is not written into.
   const fs::path mine = fresh("tune_users");
   fs::create_directories(mine);
