@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "common/error.h"
@@ -142,27 +143,18 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   // (decided at the first decoded frame).
   std::vector<std::unique_ptr<DescribeGroup>> groups;
   auto formGroups = [&] {
-    std::vector<std::string> describe_keys, retrieval_keys;
-    std::vector<size_t> retrieval_runs;
+    std::map<std::string, size_t> group_of, retrieval_of;  // key -> its group / the run that retrieves
     for (size_t i = 0; i < runs.size(); ++i) {
       if (!result.runs[i].skipped.empty()) continue;
       const descriptors::Descriptor& d = *runs[i].descriptor;
-      const std::string dk = keyWithout(d, d.matchingKeys());
-      const auto g = std::find(describe_keys.begin(), describe_keys.end(), dk);
-      runs[i].group = static_cast<size_t>(g - describe_keys.begin());
-      if (g == describe_keys.end()) {
-        describe_keys.push_back(dk);
+      const auto [g, new_group] = group_of.emplace(keyWithout(d, d.matchingKeys()), groups.size());
+      runs[i].group = g->second;
+      if (new_group) {
         groups.push_back(std::make_unique<DescribeGroup>());
         groups.back()->first = i;
         groups.back()->values.resize(n_all);
       }
-      const std::string rk = keyWithout(d, {d.thresholdKey()});
-      const auto r = std::find(retrieval_keys.begin(), retrieval_keys.end(), rk);
-      runs[i].retrieval_from = r == retrieval_keys.end() ? i : retrieval_runs[static_cast<size_t>(r - retrieval_keys.begin())];
-      if (r == retrieval_keys.end()) {
-        retrieval_keys.push_back(rk);
-        retrieval_runs.push_back(i);
-      }
+      runs[i].retrieval_from = retrieval_of.emplace(keyWithout(d, {d.thresholdKey()}), i).first->second;
     }
   };
 
