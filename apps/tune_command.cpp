@@ -16,6 +16,7 @@
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/output_folder.h"
+#include "eval/plots.h"
 #include "eval/tune.h"
 
 namespace ratvision::apps {
@@ -79,7 +80,7 @@ std::string cellText(const Json& v) {
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
 
-// ranking.csv, ranking.md and best.json of a log's trials in `dir`; returns
+// ranking.csv, ranking.md, best.json and tune.png of a log's trials in `dir`; returns
 // the Markdown table.
 std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
   const std::string metric = all.sweep["metric"].get<std::string>();
@@ -114,6 +115,9 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
                        {"source", "ratvision tune: trial " + std::to_string(ranking[0]["trial"].get<size_t>()) +
                                       " of " + dir.string() + ", best " + metric}};
     writeFileAtomic(dir / "best.json", best.dump(2) + "\n");
+    std::vector<eval::SearchDimension> dims;
+    for (const auto& [k, v] : all.sweep["space"].items()) dims.push_back({k, v.get<std::vector<Json>>()});
+    eval::writePng(eval::renderTunePlot(dims, all.trials, metric), dir / "tune.png");
   }
   return md;
 }

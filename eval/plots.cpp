@@ -96,11 +96,20 @@ class Axes {
 
   void draw(double x_step, double y_step, const std::string& x_title,
             const std::string& y_title) {
-    for (double x = std::ceil(x0_ / x_step) * x_step; x <= x1_ + 1e-9 * x_step; x += x_step) {
+    std::vector<std::pair<double, std::string>> x_ticks;
+    for (double x = std::ceil(x0_ / x_step) * x_step; x <= x1_ + 1e-9 * x_step; x += x_step)
+      x_ticks.emplace_back(x, formatTick(std::abs(x) < 1e-12 ? 0.0 : x));
+    draw(x_ticks, y_step, x_title, y_title);
+  }
+
+  // As draw, with the x ticks given: (position, label).
+  void draw(const std::vector<std::pair<double, std::string>>& x_ticks, double y_step,
+            const std::string& x_title, const std::string& y_title) {
+    for (const auto& [x, label] : x_ticks) {
       const cv::Point p = toPixel(x, y0_);
       cv::line(img_, {p.x, area_.y}, p, kGridGrey, 1);
       cv::line(img_, p, {p.x, p.y + 5}, kBlack, 1);
-      putTextCentered(img_, formatTick(std::abs(x) < 1e-12 ? 0.0 : x), {p.x, p.y + 15});
+      putTextCentered(img_, label, {p.x, p.y + 15});
     }
     for (double y = std::ceil(y0_ / y_step) * y_step; y <= y1_ + 1e-9 * y_step; y += y_step) {
       const cv::Point p = toPixel(x0_, y);
@@ -384,6 +393,185 @@ cv::Mat3b renderDistanceMatrix(const cv::Mat1f& distances, int max_side) {
                 cv::LINE_AA);
   }
   putTextVertical(img, "distance", {bar.x + bar.width + 30, bar.y + bar.height / 2});
+  return img;
+}
+
+namespace {
+
+// A search-space value as a tick label.
+std::string valueLabel(const Json& v) {
+  if (v.is_number()) return formatTick(v.get<double>());
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+// The index of a trial's value in dimension d, or -1.
+int valueIndex(const SearchDimension& dim, const Json& trial) {
+  const Json& params = trial.at("params");
+  const auto it = params.find(dim.key);
+  if (it == params.end()) return -1;
+  for (size_t k = 0; k < dim.values.size(); ++k) {
+    if (dim.values[k] == *it) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+// The trial's metric, NaN when it has none.
+double metricOf(const Json& trial, const std::string& metric) {
+  const Json& m = trial.at("metrics");
+  const auto it = m.find(metric);
+  return it != m.end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Every k-th label so that at most `room` / 60 px labels show.
+std::vector<std::pair<double, std::string>> valueTicks(const SearchDimension& dim, int room) {
+  const size_t n = dim.values.size();
+  const size_t most = std::max<size_t>(1, static_cast<size_t>(room / 60));
+  const size_t every = (n + most - 1) / most;
+  std::vector<std::pair<double, std::string>> ticks;
+  for (size_t k = 0; k < n; k += every) ticks.emplace_back(static_cast<double>(k), valueLabel(dim.values[k]));
+  return ticks;
+}
+
+constexpr int kHeatLeft = 110, kHeatTop = 40, kHeatRight = 120, kHeatBottom = 60;
+
+cv::Mat3b renderTuneHeatMap(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                            const std::string& metric, const PlotSize& size) {
+  const int rows = static_cast<int>(dims[0].values.size()), cols = static_cast<int>(dims[1].values.size());
+  cv::Mat1d grid(rows, cols, std::numeric_limits<double>::quiet_NaN());
+  for (const Json& t : trials) {
+    const int r = valueIndex(dims[0], t), c = valueIndex(dims[1], t);
+    const double v = metricOf(t, metric);
+    if (r >= 0 && c >= 0 && !std::isnan(v)) grid(r, c) = std::isnan(grid(r, c)) ? v : std::max(grid(r, c), v);
+  }
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  cv::Point best(-1, -1);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const double v = grid(r, c);
+      if (std::isnan(v)) continue;
+      lo = std::min(lo, v);
+      if (v > hi) hi = v, best = {c, r};
+    }
+  }
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  cv::Mat1b levels(1, 256);
+  for (int i = 0; i < 256; ++i) levels(0, i) = static_cast<uchar>(i);
+  cv::Mat3b viridis;
+  cv::applyColorMap(levels, viridis, cv::COLORMAP_VIRIDIS);
+  auto level = [&](double v) { return hi > lo ? static_cast<int>(std::lround((v - lo) / (hi - lo) * 255.0)) : 255; };
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const cv::Rect cell = tuneHeatMapCell(size, rows, cols, r, c);
+      const double v = grid(r, c);
+      const cv::Vec3b colour = std::isnan(v) ? kNanGrey : viridis(0, level(v));
+      cv::rectangle(img, cell, cv::Scalar(colour[0], colour[1], colour[2]), cv::FILLED);
+      if (!std::isnan(v) && cell.width >= 48 && cell.height >= 18) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.3f", v);
+        int baseline = 0;
+        const cv::Size s = cv::getTextSize(text, kFont, 0.4, 1, &baseline);
+        cv::putText(img, text, {cell.x + (cell.width - s.width) / 2, cell.y + (cell.height + s.height) / 2}, kFont, 0.4,
+                    level(v) < 128 ? kWhite : kBlack, 1, cv::LINE_AA);
+      }
+    }
+  }
+  const cv::Rect first = tuneHeatMapCell(size, rows, cols, 0, 0);
+  const cv::Rect last = tuneHeatMapCell(size, rows, cols, rows - 1, cols - 1);
+  const cv::Rect area(first.tl(), last.br());
+  cv::rectangle(img, {area.x - 1, area.y - 1, area.width + 2, area.height + 2}, kBlack, 1);
+  if (best.x >= 0) cv::rectangle(img, tuneHeatMapCell(size, rows, cols, best.y, best.x), cv::Scalar(0, 0, 255), 2);
+  for (const auto& [k, label] : valueTicks(dims[1], area.width)) {
+    const cv::Rect cell = tuneHeatMapCell(size, rows, cols, 0, static_cast<int>(k));
+    putTextCentered(img, label, {cell.x + cell.width / 2, area.y + area.height + 15});
+  }
+  for (const auto& [k, label] : valueTicks(dims[0], area.height * 3)) {
+    const cv::Rect cell = tuneHeatMapCell(size, rows, cols, static_cast<int>(k), 0);
+    int baseline = 0;
+    const cv::Size s = cv::getTextSize(label, kFont, kFontScale, 1, &baseline);
+    cv::putText(img, label, {area.x - 8 - s.width, cell.y + (cell.height + s.height) / 2}, kFont, kFontScale, kBlack, 1,
+                cv::LINE_AA);
+  }
+  putTextCentered(img, dims[1].key, {area.x + area.width / 2, img.rows - 20});
+  putTextVertical(img, dims[0].key, {15, area.y + area.height / 2});
+  putTextCentered(img, metric + " (best framed)", {area.x + area.width / 2, 20});
+  // Colour bar: the highest metric at the top.
+  const cv::Rect bar(area.x + area.width + 15, area.y, 18, area.height);
+  for (int y = 0; y < bar.height; ++y) {
+    const int l = bar.height > 1 ? 255 - y * 255 / (bar.height - 1) : 255;
+    const cv::Vec3b c = viridis(0, l);
+    cv::line(img, {bar.x, bar.y + y}, {bar.x + bar.width - 1, bar.y + y}, cv::Scalar(c[0], c[1], c[2]), 1);
+  }
+  cv::rectangle(img, bar, kBlack, 1);
+  if (hi >= lo) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g", hi);
+    cv::putText(img, text, {bar.x + bar.width + 4, bar.y + 10}, kFont, 0.4, kBlack, 1, cv::LINE_AA);
+    std::snprintf(text, sizeof text, "%.4g", lo);
+    cv::putText(img, text, {bar.x + bar.width + 4, bar.y + bar.height}, kFont, 0.4, kBlack, 1, cv::LINE_AA);
+  }
+  return img;
+}
+
+cv::Mat3b renderTunePanel(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                          const std::string& metric, size_t d, const PlotSize& size) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Json& t : trials) {
+    const double v = metricOf(t, metric);
+    if (!std::isnan(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  if (!(hi >= lo)) lo = 0, hi = 1;
+  const double pad = hi > lo ? 0.05 * (hi - lo) : 0.05;
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  const double n = static_cast<double>(dims[d].values.size());
+  Axes axes(img, -0.5, n - 0.5, lo - pad, hi + pad);
+  axes.draw(valueTicks(dims[d], axes.area().width), niceStep(hi - lo + 2 * pad, 6), dims[d].key, metric);
+  const cv::Scalar kTrialGrey(160, 160, 160);
+  for (const Json& t : trials) {
+    const int k = valueIndex(dims[d], t);
+    const double v = metricOf(t, metric);
+    if (k >= 0 && !std::isnan(v)) cv::circle(img, axes.toPixel(k, v), 3, kTrialGrey, cv::FILLED, cv::LINE_AA);
+  }
+  const std::vector<double> best = bestPerValue(dims, trials, metric, d);
+  std::vector<cv::Point> line;
+  for (size_t k = 0; k < best.size(); ++k) {
+    if (std::isnan(best[k])) continue;
+    line.push_back(axes.toPixel(static_cast<double>(k), best[k]));
+  }
+  cv::polylines(img, line, false, kPalette[0], 2, cv::LINE_AA);
+  for (const cv::Point& p : line) cv::circle(img, p, 4, kPalette[0], cv::FILLED, cv::LINE_AA);
+  drawLegend(img, axes.area(), {{"best at this value", kPalette[0]}, {"a trial", kTrialGrey}}, true, true);
+  return img;
+}
+
+}  // namespace
+
+std::vector<double> bestPerValue(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                                 const std::string& metric, size_t d) {
+  std::vector<double> best(dims.at(d).values.size(), std::numeric_limits<double>::quiet_NaN());
+  for (const Json& t : trials) {
+    const int k = valueIndex(dims[d], t);
+    const double v = metricOf(t, metric);
+    if (k < 0 || std::isnan(v)) continue;
+    if (std::isnan(best[k]) || v > best[k]) best[k] = v;
+  }
+  return best;
+}
+
+cv::Rect tuneHeatMapCell(const PlotSize& size, int rows, int cols, int r, int c) {
+  const int w = std::max(1, (size.width - kHeatLeft - kHeatRight) / std::max(1, cols));
+  const int h = std::max(1, (size.height - kHeatTop - kHeatBottom) / std::max(1, rows));
+  return {kHeatLeft + c * w, kHeatTop + r * h, w, h};
+}
+
+cv::Mat3b renderTunePlot(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                         const std::string& metric, const PlotSize& size) {
+  checkSize(size, "tune plot");
+  if (dims.empty()) throwConfig("tune plot: a search space without a dimension");
+  if (dims.size() == 2) return renderTuneHeatMap(dims, trials, metric, size);
+  std::vector<cv::Mat> panels;
+  for (size_t d = 0; d < dims.size(); ++d) panels.push_back(renderTunePanel(dims, trials, metric, d, size));
+  cv::Mat3b img;
+  cv::vconcat(panels, img);
   return img;
 }
 

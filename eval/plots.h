@@ -11,6 +11,7 @@
 
 #include "descriptors/descriptor.h"
 #include "eval/metrics.h"
+#include "eval/tune.h"
 #include "matching/match.h"
 #include "slam/experience_map.h"
 
@@ -61,6 +62,26 @@ cv::Mat3b renderStages(const std::vector<descriptors::Stage>& stages);
 /// aligned to the map, may be empty), x and y in metres at one scale.
 cv::Mat3b renderExperienceMap(const std::vector<slam::Experience>& experiences, const std::vector<slam::Link>& links,
                               const std::vector<cv::Point2d>& truth, const PlotSize& size = {});
+
+/// The best (highest) metric of the trials at each value of dimension `d`,
+/// NaN where no trial at that value has one. `trials` are trial-log lines
+/// {"params", "metrics"}; a trial whose value is not in the dimension is
+/// left out.
+std::vector<double> bestPerValue(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                                 const std::string& metric, size_t d);
+
+/// Where renderTunePlot draws cell (r, c) of a rows x cols heat map.
+cv::Rect tuneHeatMapCell(const PlotSize& size, int rows, int cols, int r, int c);
+
+/// tune.png. Two dimensions: a heat map of the metric, rows the first
+/// dimension's values (top down), columns the second's, colour-mapped from
+/// the lowest (dark) to the highest metric (bright), grey where no trial
+/// has one, the best cell framed in red. Otherwise one panel per dimension
+/// (stacked, each of `size`): every trial a grey dot at its value, the best
+/// per value joined by a line. Values are evenly spaced in the order of the
+/// space, labelled with their values.
+cv::Mat3b renderTunePlot(const std::vector<SearchDimension>& dims, const std::vector<Json>& trials,
+                         const std::string& metric, const PlotSize& size = {});
 
 /// Writes an image as PNG; throws an output error naming the file.
 void writePng(const cv::Mat& image, const std::filesystem::path& path);

@@ -23,7 +23,7 @@ target_compile_definitions(table_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:r
 target_include_directories(table_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(table_cli_test ratvision)
 
-ratvision_add_test(tune_cli_test SOURCES tune_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+ratvision_add_test(tune_cli_test SOURCES tune_cli_test.cpp DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 target_compile_definitions(tune_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(tune_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(tune_cli_test ratvision)

@@ -1,6 +1,12 @@
 // End-to-end tests of `ratvision tune`: the ranking and its best trial
 // against `bench`, resuming a log cut short, shards, bad input.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <filesystem>
 #include <fstream>
@@ -8,6 +14,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "tests/apps/cli_support.h"
 
@@ -66,6 +73,51 @@ TEST(TuneCli, RanksEveryTrialAndItsBestIsWhatBenchGets) {
   EXPECT_EQ(b["learning"]["precision"], top["precision"]);
   EXPECT_EQ(b["learning"]["tp"], top["tp"]);
   EXPECT_EQ(b["learning"]["fp"], top["fp"]);
+  // tune.png: two dimensions, one heat map.
+  const cv::Mat png = cv::imread((dir / "tune.png").string());
+  EXPECT_EQ(png.cols, 800);
+  EXPECT_EQ(png.rows, 600);
+}
+
+// Lines of a file (a cut-short last one counted).
+size_t fileLines(const fs::path& path) {
+  const std::string text = slurp(path);
+  return lines(text) + (!text.empty() && text.back() != '\n');
+}
+
+TEST(TuneCli, KilledMidRunItResumesToTheSameRanking) {
+  // 51 trials, each its own descriptor, one at a time: long enough to be killed in.
+  const fs::path space = writeFile("kill_space.json", R"({"template_x_size": {"min": 20, "max": 120, "step": 2}})");
+  const std::string args = "tune --quiet " + world() + " --jobs 1 --space " + space.string() + " --out ";
+  const fs::path whole = fresh("tune_unkilled"), killed = fresh("tune_killed");
+  ASSERT_EQ(run(args + whole.string()).status, 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(RATVISION_EXE) + " " + args + killed.string() + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once three trials are in the log (sweep line + 3), whatever it is doing then.
+  int status = 0;
+  bool ended = false;
+  for (int i = 0; i < 60000 && !ended; ++i) {
+    if (fs::exists(killed / "trials.jsonl") && fileLines(killed / "trials.jsonl") >= 4) break;
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_FALSE(ended) << "tune ended before it was killed";
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const size_t kept = fileLines(killed / "trials.jsonl") - 1;
+  ASSERT_LT(kept, 51u) << "the sweep finished before the kill";
+  // Every complete line of the log reads; the resumed run finishes the rest.
+  const Result r = run(args + killed.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(trialMetrics(killed), trialMetrics(whole));
+  EXPECT_EQ(slurp(killed / "ranking.csv"), slurp(whole / "ranking.csv"));
+  EXPECT_EQ(slurp(killed / "ranking.md"), slurp(whole / "ranking.md"));
 }
 
 TEST(TuneCli, ALogCutShortIsResumedToTheSameRanking) {

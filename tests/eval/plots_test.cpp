@@ -197,5 +197,68 @@ TEST(Plots, TemplatesDrawEachFrameAtItsTemplateInItsStatusColour) {
   EXPECT_EQ(img(20, 779), orange);   // f4 T2
 }
 
+// Trial-log lines as `ratvision tune` writes them (the parts the plot reads).
+Json tuneTrial(double threshold, int shift, Json auc) {
+  return {{"params", {{"vt_match_threshold", threshold}, {"vt_shift_match", shift}}}, {"metrics", {{"auc", auc}}}};
+}
+
+TEST(Plots, BestPerValueIsTheHighestMetricOfTheTrialsAtThatValue) {
+  const std::vector<SearchDimension> dims = {{"vt_match_threshold", {0.1, 0.2}}, {"vt_shift_match", {1, 2, 3, 4}}};
+  const std::vector<Json> trials = {tuneTrial(0.1, 2, 0.7), tuneTrial(0.1, 1, 0.5), tuneTrial(0.2, 1, 0.6),
+                                    tuneTrial(0.2, 2, nullptr), tuneTrial(0.3, 3, 0.9)};  // 0.3: not a threshold of the space
+  const std::vector<double> by_threshold = bestPerValue(dims, trials, "auc", 0);
+  ASSERT_EQ(by_threshold.size(), 2u);
+  EXPECT_EQ(by_threshold[0], 0.7);
+  EXPECT_EQ(by_threshold[1], 0.6);
+  const std::vector<double> by_shift = bestPerValue(dims, trials, "auc", 1);
+  ASSERT_EQ(by_shift.size(), 4u);
+  EXPECT_EQ(by_shift[0], 0.6);
+  EXPECT_EQ(by_shift[1], 0.7);  // the null metric at shift 2 is not a value
+  EXPECT_EQ(by_shift[2], 0.9);  // only its threshold is outside the space
+  EXPECT_TRUE(std::isnan(by_shift[3]));  // no trial
+}
+
+TEST(Plots, TuneHeatMapCellsHaveTheirLevelAndTheBestIsFramed) {
+  const std::vector<SearchDimension> dims = {{"vt_match_threshold", {0.1, 0.2}}, {"vt_shift_match", {1, 2, 3}}};
+  // 0.2 to 0.7: levels (v - 0.2) / 0.5 * 255; (0.2, 3) has no trial.
+  const std::vector<Json> trials = {tuneTrial(0.1, 1, 0.2), tuneTrial(0.1, 2, 0.45), tuneTrial(0.1, 3, 0.7),
+                                    tuneTrial(0.2, 1, 0.3), tuneTrial(0.2, 2, nullptr)};
+  const PlotSize size;
+  const cv::Mat3b img = renderTunePlot(dims, trials, "auc", size);
+  EXPECT_EQ(img.size(), cv::Size(size.width, size.height));
+  auto inside = [&](int r, int c) {  // a pixel off the printed value, inside the cell
+    const cv::Rect cell = tuneHeatMapCell(size, 2, 3, r, c);
+    return img(cell.y + 4, cell.x + 4);
+  };
+  EXPECT_EQ(inside(0, 0), viridis(0));
+  EXPECT_EQ(inside(0, 1), viridis(128));  // 127.5 rounds away from zero
+  EXPECT_EQ(inside(0, 2), viridis(255));
+  EXPECT_EQ(inside(1, 0), viridis(51));
+  EXPECT_EQ(inside(1, 1), cv::Vec3b(128, 128, 128));  // a null metric
+  EXPECT_EQ(inside(1, 2), cv::Vec3b(128, 128, 128));  // no trial
+  const cv::Rect best = tuneHeatMapCell(size, 2, 3, 0, 2);
+  EXPECT_EQ(img(best.y, best.x + best.width / 2), cv::Vec3b(0, 0, 255));  // red frame on the top edge
+  const cv::Rect other = tuneHeatMapCell(size, 2, 3, 0, 0);
+  EXPECT_NE(img(other.y, other.x + other.width / 2), cv::Vec3b(0, 0, 255));
+  cv::imwrite((outDir() / "tune_heat_map.png").string(), img);
+}
+
+TEST(Plots, TunePlotOfOneOrThreeDimensionsHasOnePanelEach) {
+  const std::vector<Json> trials = {tuneTrial(0.1, 1, 0.2), tuneTrial(0.2, 1, 0.4)};
+  const PlotSize size{400, 300};
+  const cv::Mat3b one = renderTunePlot({{"vt_match_threshold", {0.1, 0.2}}}, trials, "auc", size);
+  EXPECT_EQ(one.size(), cv::Size(400, 300));
+  const std::vector<SearchDimension> three = {{"a", {1}}, {"vt_match_threshold", {0.1, 0.2}}, {"vt_shift_match", {1}}};
+  const cv::Mat3b img = renderTunePlot(three, trials, "auc", size);
+  EXPECT_EQ(img.size(), cv::Size(400, 900));
+  // The best-per-value line (blue) in the panels of the trials' dimensions only: no trial has option "a".
+  const cv::Vec3b blue(180, 119, 31);
+  EXPECT_LT(countColour(img(cv::Rect(0, 0, 400, 300)), blue), 60u);  // the legend's dot only
+  EXPECT_GT(countColour(img(cv::Rect(0, 300, 400, 300)), blue), 200u);
+  EXPECT_GT(countColour(one, blue), 200u);
+  cv::imwrite((outDir() / "tune_panels.png").string(), img);
+  EXPECT_THROW(renderTunePlot({}, trials, "auc", size), Error);
+}
+
 }  // namespace
 }  // namespace ratvision::eval
