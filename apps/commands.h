@@ -59,6 +59,13 @@ struct TableArgs {
   bool force = false, quiet = false;
 };
 
+/// The data options of tune's held-out data: flags prefixed "eval-on-".
+inline DataArgs heldOutDataArgs() {
+  DataArgs a;
+  a.prefix = "eval-on-";
+  return a;
+}
+
 struct TuneArgs {
   DataArgs data;
   std::string space, out, preset, config;
@@ -68,6 +75,8 @@ struct TuneArgs {
   size_t jobs = 0;  // 0 = one per core
   std::string store = "fast";
   std::vector<std::string> merge_folders;  // `tune merge FOLDER...`
+  DataArgs held_out = heldOutDataArgs();  // --eval-on-*: the data the top trials are scored on too
+  size_t eval_top = 5;                      // trials scored on the held-out data
   bool quiet = false;
 };
 

@@ -19,48 +19,76 @@ namespace {
 
 double headingTolerance(double deg) { return deg < 0 ? -1.0 : deg * std::numbers::pi / 180.0; }
 
+// A whole number of at most 9 digits, or nullopt.
+std::optional<size_t> frameIndex(const std::string& text) {
+  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  return std::stoul(text);
+}
+
+// --frames "A:B" or "A:" as [A, B) of a sequence of n frames (B = n when omitted).
+std::pair<size_t, size_t> frameSpan(const DataArgs& a, size_t n) {
+  const std::string flag = "--" + a.prefix + "frames '" + abbreviate(a.frames) + "'";
+  const size_t colon = a.frames.find(':');
+  const auto begin = frameIndex(a.frames.substr(0, colon));
+  const std::string tail = colon == std::string::npos ? "" : a.frames.substr(colon + 1);
+  const auto end = tail.empty() ? std::optional<size_t>(n) : frameIndex(tail);
+  if (colon == std::string::npos || !begin || !end) throwConfig(flag + ": expected A:B (frames A to B - 1) or A: (A to the end)");
+  if (*begin >= *end) throwConfig(flag + ": an empty range");
+  if (*end > n) throwConfig(flag + ": the data has " + std::to_string(n) + " frames");
+  return {*begin, *end};
+}
 
 }  // namespace
 
 void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
+  const std::string p = "--" + a.prefix;
   if (two_traversals) {
-    c->add_option("--ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
-    c->add_option("--query", a.query, "Query traversal: image folder, matched against all references");
+    c->add_option(p + "ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
+    c->add_option(p + "query", a.query, "Query traversal: image folder, matched against all references");
   }
-  c->add_option("--images", a.images, "One sequence: image folder, each frame matched against its past");
-  c->add_option("--video", a.video, "One sequence from a video file");
-  c->add_option("--gt", a.gt, two_traversals ? "Ground-truth match list CSV query,ref[,hard] (0-based)"
-                                             : "Ground-truth match list CSV later,earlier[,hard] (0-based)");
-  c->add_option("--gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
-  c->add_option("--gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
+  c->add_option(p + "images", a.images, "One sequence: image folder, each frame matched against its past");
+  c->add_option(p + "video", a.video, "One sequence from a video file");
+  c->add_option(p + "gt", a.gt, two_traversals ? "Ground-truth match list CSV query,ref[,hard] (0-based)"
+                                               : "Ground-truth match list CSV later,earlier[,hard] (0-based)");
+  c->add_option(p + "gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
+  c->add_option(p + "gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
       ->check(positiveNumber(1e6));
-  c->add_option("--gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
+  c->add_option(p + "gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
       ->capture_default_str()
       ->check(headingDegrees());
-  c->add_option("--synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
-  c->add_option("--min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
+  c->add_option(p + "synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
+  c->add_option(p + "min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
       ->capture_default_str()
       ->check(integerIn(0, kMaxFrames));
-  c->add_option("--max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
+  c->add_option(p + "max-pixels", a.max_pixels, "Largest frame accepted, pixels (width x height)")
       ->capture_default_str()
       ->check(integerIn(1, kMaxPixelsLimit));
-  c->add_flag("--skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
+  c->add_flag(p + "skip-bad-frames", a.skip_bad_frames, "Skip undecodable frames (listed in results.json)");
+  if (two_traversals) {
+    c->add_option(p + "frames", a.frames, "A:B: only frames A to B-1 of each sequence (A: to the end); ground truth renumbered");
+  }
+}
+
+bool givesSource(const DataArgs& a) {
+  return !a.ref.empty() || !a.query.empty() || !a.images.empty() || !a.video.empty() || !a.synth_config.empty();
 }
 
 datasets::SynthOptions checkDataArgs(const DataArgs& a) {
+  // Messages name the flags as given: "--" + prefix + name.
+  auto f = [&](const char* name) { return "--" + a.prefix + name; };
   const bool two = !a.ref.empty() || !a.query.empty();
   const bool one = !a.images.empty() || !a.video.empty();
-  if (two && (a.ref.empty() || a.query.empty())) throwConfig("--ref and --query go together");
-  if (two && one) throwConfig("give either --ref/--query or --images/--video, not both");
-  if (!a.images.empty() && !a.video.empty()) throwConfig("give --images or --video, not both");
+  if (two && (a.ref.empty() || a.query.empty())) throwConfig(f("ref") + " and " + f("query") + " go together");
+  if (two && one) throwConfig("give either " + f("ref") + "/" + f("query") + " or " + f("images") + "/" + f("video") + ", not both");
+  if (!a.images.empty() && !a.video.empty()) throwConfig("give " + f("images") + " or " + f("video") + ", not both");
   const bool synthetic = !two && !one;
   if (!synthetic && a.gt.empty() && a.gt_positions.empty())
-    throwConfig("real data needs ground truth: --gt FILE or --gt-positions FILE");
-  if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give --gt or --gt-positions, not both");
-  if (two && !a.gt_positions.empty()) throwConfig("--gt-positions works for one sequence; use --gt for two traversals");
+    throwConfig("real data needs ground truth: " + f("gt") + " FILE or " + f("gt-positions") + " FILE");
+  if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give " + f("gt") + " or " + f("gt-positions") + ", not both");
+  if (two && !a.gt_positions.empty()) throwConfig(f("gt-positions") + " works for one sequence; use " + f("gt") + " for two traversals");
   if (synthetic && (!a.gt.empty() || !a.gt_positions.empty()))
-    throwConfig("--gt needs data: --ref/--query, --images or --video");
-  if (!synthetic && !a.synth_config.empty()) throwConfig("--synth-config applies to the built-in synthetic data only");
+    throwConfig(f("gt") + " needs data: " + f("ref") + "/" + f("query") + ", " + f("images") + " or " + f("video"));
+  if (!synthetic && !a.synth_config.empty()) throwConfig(f("synth-config") + " applies to the built-in synthetic data only");
   datasets::SynthOptions so;
   if (!a.synth_config.empty()) so = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.synth_config), a.synth_config);
   return so;
@@ -119,6 +147,16 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     dataset["ground_truth"] = g.description;
     dataset["posing"] = "one_sequence";
     dataset["source"] = d.ref->source();
+  }
+  const size_t n = two ? std::min(d.ref->size(), d.query->size()) : d.ref->size();
+  const auto [begin, end] = a.frames.empty() ? std::pair<size_t, size_t>(0, n) : frameSpan(a, n);
+  // All frames of every sequence is no range: the same data as without the flag.
+  if (begin != 0 || end != d.ref->size() || (two && end != d.query->size())) {
+    d.ref = datasets::frameRange(std::move(d.ref), begin, end);
+    if (two) d.query = datasets::frameRange(std::move(d.query), begin, end);
+    d.gt = d.gt.restricted(begin, end, begin, end);
+    if (d.poses) d.poses = std::vector<Pose2>(d.poses->begin() + begin, d.poses->begin() + end);
+    dataset["frames"] = {begin, end};
   }
   dataset["ground_truth"]["pairs"] = d.gt.numPairs();
   if (!two) {

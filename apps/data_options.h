@@ -32,10 +32,17 @@ struct DataArgs {
   size_t min_gap = 50;
   size_t max_pixels = datasets::kDefaultMaxPixels;  // largest frame accepted
   bool skip_bad_frames = false;                     // skip undecodable frames instead of failing
+  std::string frames;  // "A:B" or "A:": only frames [A, B) of each sequence ("" = all)
+  std::string prefix;  // the flags' prefix after "--" ("eval-on-" for tune's held-out data), in messages too
 };
 
-/// Adds the data flags to a command; `two_traversals` adds --ref/--query.
+/// Adds the data flags to a command, each named "--" + args.prefix + name;
+/// `two_traversals` adds --ref/--query and --frames (bench, tune).
 void addDataOptions(CLI::App* command, DataArgs& args, bool two_traversals);
+
+/// Whether any flag of the data options sets where the frames come from
+/// (ref, query, images, video or synth-config).
+bool givesSource(const DataArgs& args);
 
 /// Checks the combination of data flags and reads --synth-config (config
 /// errors, before anything is made or loaded).

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -47,6 +48,10 @@ void addTuneCommand(CLI::App& app, TuneArgs& a) {
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));
   c->add_flag("--quiet", a.quiet, "No progress output");
+  addDataOptions(c, a.held_out, true);
+  c->add_option("--eval-top", a.eval_top, "Held-out: the top trials scored on the --eval-on-* data")
+      ->capture_default_str()
+      ->check(integerIn(1, 10'000));
   CLI::App* m = c->add_subcommand("merge", "Merge the trials.jsonl of shards of one sweep into one folder and rank them");
   m->add_option("folders", a.merge_folders, "Tune folders (shards of one sweep)")->required();
   m->add_option("--out", a.out, "New tune folder")->required();
@@ -80,9 +85,10 @@ std::string cellText(const Json& v) {
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
 
-// ranking.csv, ranking.md, best.json and tune.png of a log's trials in `dir`; returns
-// the Markdown table.
-std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
+// ranking.csv, ranking.md, best.json and tune.png of a log's trials in `dir`, with
+// the column held_out_METRIC after the metric when `held_out` (trial index ->
+// metrics on the held-out data) is not empty; returns the Markdown table.
+std::string writeRanking(const fs::path& dir, const eval::TrialLog& all, const std::map<size_t, Json>& held_out) {
   const std::string metric = all.sweep["metric"].get<std::string>();
   const std::string mode = all.sweep["mode"].get<std::string>();
   const std::vector<Json> ranking = ranked(all.trials, metric);
@@ -91,9 +97,13 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
   const std::vector<std::string> metric_cols = mode == "retrieval"
                                                    ? std::vector<std::string>{"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"}
                                                    : std::vector<std::string>{"f1", "precision", "recall", "tp", "fp", "fn"};
+  const std::string held_col = "held_out_" + metric;
   std::string csv = "rank,trial", md = "| rank | trial |", rule = "|---|---|";
   for (const auto& k : keys) csv += "," + k, md += " " + k + " |", rule += "---|";
-  for (const auto& m : metric_cols) csv += "," + m, md += " " + m + " |", rule += "---|";
+  for (const auto& m : metric_cols) {
+    csv += "," + m, md += " " + m + " |", rule += "---|";
+    if (m == metric && !held_out.empty()) csv += "," + held_col, md += " " + held_col + " |", rule += "---|";
+  }
   csv += "\n";
   md += "\n" + rule + "\n";
   for (size_t r = 0; r < ranking.size(); ++r) {
@@ -101,7 +111,13 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all) {
     std::string c = std::to_string(r + 1) + "," + std::to_string(t["trial"].get<size_t>());
     std::string m = "| " + std::to_string(r + 1) + " | " + std::to_string(t["trial"].get<size_t>()) + " |";
     for (const auto& k : keys) c += "," + cellText(t["params"][k]), m += " " + cellText(t["params"][k]) + " |";
-    for (const auto& k : metric_cols) c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
+    for (const auto& k : metric_cols) {
+      c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
+      if (k != metric || held_out.empty()) continue;
+      const auto h = held_out.find(t["trial"].get<size_t>());
+      const std::string text = h == held_out.end() ? "" : cellText(h->second[metric]);
+      c += "," + text, m += " " + (text.empty() ? std::string("–") : text) + " |";
+    }
     csv += c + "\n";
     md += m + "\n";
   }
@@ -159,7 +175,7 @@ int runTuneMerge(const TuneArgs& a) {
   }
   OutputFolder out(a.out, false, "tune");
   writeFileAtomic(out.path() / "trials.jsonl", text);
-  const std::string md = writeRanking(out.path(), merged);
+  const std::string md = writeRanking(out.path(), merged, {});
   out.commit();
   printTop(md);
   if (!a.quiet) std::fprintf(userErr(), "wrote %s (%zu trials of %zu folders)\n", out.target().c_str(), by_index.size(), a.merge_folders.size());
@@ -203,17 +219,34 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
   std::vector<eval::Trial> trials =
       a.strategy == "grid" ? eval::gridTrials(dims) : eval::randomTrials(dims, a.trials, a.seed);
   trials = eval::shardOf(trials, shard);
-  std::vector<eval::DescriptorSpec> specs;
-  for (const eval::Trial& t : trials) {
+  auto trialSpec = [&](size_t index, const Json& params) {
     eval::DescriptorSpec s = base;
-    s.label = "trial-" + std::to_string(t.index);
-    for (const auto& [k, v] : t.params.items()) s.options[k] = v;
-    s.where = a.space + ": trial " + std::to_string(t.index) + " " + t.params.dump();
+    s.label = "trial-" + std::to_string(index);
+    for (const auto& [k, v] : params.items()) s.options[k] = v;
+    s.where = a.space + ": trial " + std::to_string(index) + " " + params.dump();
     descriptors::Descriptor::create(s.descriptor, s.options, s.where);  // a value out of range is a config error now
-    specs.push_back(std::move(s));
+    return s;
+  };
+  std::vector<eval::DescriptorSpec> specs;
+  for (const eval::Trial& t : trials) specs.push_back(trialSpec(t.index, t.params));
+  // Held-out data: a source of its own, or the tuning data's with --eval-on-frames.
+  const bool held_source = givesSource(a.held_out);
+  DataArgs held = a.held_out;
+  if (!held_source) {
+    if (!a.held_out.gt.empty() || !a.held_out.gt_positions.empty())
+      throwConfig("--eval-on-gt needs held-out data: --eval-on-ref/--eval-on-query, --eval-on-images, --eval-on-video or --eval-on-synth-config");
+    held = a.data;
+    held.prefix = a.held_out.prefix;
+    held.frames = a.held_out.frames;
   }
+  const bool with_held_out = held_source || !a.held_out.frames.empty();
+  const datasets::SynthOptions held_so = with_held_out ? checkDataArgs(held) : datasets::SynthOptions{};
 
   LoadedData data = loadData(a.data, so, a.quiet, "tune");
+  std::optional<LoadedData> held_data;
+  if (with_held_out) held_data = loadData(held, held_so, a.quiet, "tune");
+  if (held_data && held_data->dataset == data.dataset)
+    throwConfig("--eval-on-*: the held-out data is the tuning data; give other frames (--frames A:B --eval-on-frames C:D) or another dataset");
   Json space_json = Json::object();
   for (const auto& d : dims) space_json[d.key] = d.values;
   // What the trials belong to: a log of another sweep is refused.
@@ -258,18 +291,22 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
                  trials.size() - todo.size(), todo.size());
   }
 
-  if (!todo.empty()) {
+  auto posingOf = [](LoadedData& d, const DataArgs& args) {
     eval::Posing posing;
-    posing.ref = data.ref.get();
-    posing.query = data.query.get();
-    posing.gt = &data.gt;
-    posing.min_gap = a.data.min_gap;
-    eval::BenchmarkOptions options;
-    options.store_path = matching::parseStorePath(a.store);
-    options.threads = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
-    options.retrieval = mode == "retrieval";
-    options.max_matrix_frames = 0;  // no distance matrices: nothing draws them
-    options.skip_bad_frames = a.data.skip_bad_frames;
+    posing.ref = d.ref.get();
+    posing.query = d.query.get();
+    posing.gt = &d.gt;
+    posing.min_gap = args.min_gap;
+    return posing;
+  };
+  eval::BenchmarkOptions options;
+  options.store_path = matching::parseStorePath(a.store);
+  options.threads = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  options.retrieval = mode == "retrieval";
+  options.max_matrix_frames = 0;  // no distance matrices: nothing draws them
+  options.skip_bad_frames = a.data.skip_bad_frames;
+  if (!todo.empty()) {
+    const eval::Posing posing = posingOf(data, a.data);
     std::ofstream out(log_path, std::ios::binary | std::ios::app);
     if (!out) throwOutput(log_path.string() + ": cannot append");
     const auto t0 = std::chrono::steady_clock::now();
@@ -283,9 +320,35 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
     eval::runBenchmark(todo_specs, posing, options,
                        [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
     progress.finish();
+    options.run_done = nullptr;
   }
 
-  const std::string md = writeRanking(dir, eval::readTrialLog(log_path));
+  // The top trials on the held-out data, written anew each run (held_out.json).
+  const eval::TrialLog done = eval::readTrialLog(log_path);
+  std::map<size_t, Json> held_out;
+  const fs::path held_path = dir / "held_out.json";
+  if (held_data) {
+    std::vector<Json> top = ranked(done.trials, a.metric);
+    top.resize(std::min(top.size(), a.eval_top));
+    std::vector<eval::DescriptorSpec> top_specs;
+    for (const Json& t : top) top_specs.push_back(trialSpec(t["trial"].get<size_t>(), t["params"]));
+    options.skip_bad_frames = held.skip_bad_frames;
+    Progress progress(a.quiet);
+    const eval::BenchmarkResult r = eval::runBenchmark(top_specs, posingOf(*held_data, held), options,
+                                                       [&](const std::string& s, size_t d, size_t n) { progress.update("held-out " + s, d, n); });
+    progress.finish();
+    Json trials_json = Json::array();
+    for (size_t i = 0; i < top.size(); ++i) {
+      const Json metrics = eval::trialMetrics(r.runs.at(i), options.retrieval);
+      held_out[top[i]["trial"].get<size_t>()] = metrics;
+      trials_json.push_back({{"trial", top[i]["trial"]}, {"params", top[i]["params"]}, {"metrics", metrics}});
+    }
+    writeFileAtomic(held_path, Json{{"dataset", held_data->dataset}, {"trials", trials_json}}.dump(2) + "\n");
+  } else {
+    std::error_code unused;
+    fs::remove(held_path, unused);  // ours, and stale once the ranking is made without it
+  }
+  const std::string md = writeRanking(dir, done, held_out);
   printTop(md);
   if (!a.quiet) std::fprintf(userErr(), "wrote %s (%s)\n", dir.c_str(), command_line.c_str());
   return 0;

@@ -46,6 +46,16 @@ GroundTruth GroundTruth::asOneSequence() const {
   return out;
 }
 
+GroundTruth GroundTruth::restricted(size_t q_begin, size_t q_end, size_t r_begin, size_t r_end) const {
+  GroundTruth out(q_end - q_begin, r_end - r_begin);
+  for (size_t q = q_begin; q < q_end && q < refs_.size(); ++q) {
+    for (uint32_t r : refs_[q]) {
+      if (r >= r_begin && r < r_end) out.add(static_cast<uint32_t>(q - q_begin), static_cast<uint32_t>(r - r_begin));
+    }
+  }
+  return out;
+}
+
 GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries,
                           size_t num_refs) {
   GroundTruth gt(num_queries, num_refs);

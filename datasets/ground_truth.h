@@ -32,6 +32,10 @@ class GroundTruth {
   /// num_refs + num_queries frames: (q, r) becomes (num_refs + q, r).
   GroundTruth asOneSequence() const;
 
+  /// The pairs with query in [q_begin, q_end) and ref in [r_begin, r_end),
+  /// renumbered from 0 in each range (for frameRange).
+  GroundTruth restricted(size_t q_begin, size_t q_end, size_t r_begin, size_t r_end) const;
+
  private:
   std::vector<std::vector<uint32_t>> refs_;
   size_t num_refs_ = 0;

@@ -139,6 +139,23 @@ class ConcatSequence : public Sequence {
   std::unique_ptr<Sequence> a_, b_;
 };
 
+class RangeSequence : public Sequence {
+ public:
+  RangeSequence(std::unique_ptr<Sequence> inner, size_t begin, size_t end)
+      : inner_(std::move(inner)), begin_(begin), end_(end) {}
+  size_t size() const override { return end_ - begin_; }
+  cv::Mat frame(size_t i) override { return inner_->frame(begin_ + i); }
+  std::string frameName(size_t i) const override { return inner_->frameName(begin_ + i); }
+  std::string frameLocation(size_t i) const override { return inner_->frameLocation(begin_ + i); }
+  std::string source() const override {
+    return inner_->source() + " [" + std::to_string(begin_) + ":" + std::to_string(end_) + "]";
+  }
+
+ private:
+  std::unique_ptr<Sequence> inner_;
+  size_t begin_, end_;
+};
+
 }  // namespace
 
 std::unique_ptr<Sequence> openImageFolder(const fs::path& dir, size_t max_pixels) {
@@ -166,6 +183,14 @@ std::unique_ptr<Sequence> openVideo(const fs::path& path, size_t max_pixels) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throwInput(path.string() + ": video file does not exist");
   return std::make_unique<VideoSequence>(path, max_pixels);
+}
+
+std::unique_ptr<Sequence> frameRange(std::unique_ptr<Sequence> inner, size_t begin, size_t end) {
+  if (!(begin < end && end <= inner->size())) {
+    throwConfig("frames " + std::to_string(begin) + ":" + std::to_string(end) + " of " + inner->source() + ": not a range of its " +
+                std::to_string(inner->size()) + " frames");
+  }
+  return std::make_unique<RangeSequence>(std::move(inner), begin, end);
 }
 
 std::unique_ptr<Sequence> concatenate(std::unique_ptr<Sequence> first,

@@ -47,6 +47,11 @@ std::unique_ptr<Sequence> openVideo(const std::filesystem::path& path,
 std::unique_ptr<Sequence> concatenate(std::unique_ptr<Sequence> first,
                                       std::unique_ptr<Sequence> second);
 
+/// Frames [begin, end) of `inner` as a sequence of end - begin frames
+/// (frame i is frame begin + i of inner; names and locations are inner's).
+/// Throws a config error naming the range unless begin < end <= size.
+std::unique_ptr<Sequence> frameRange(std::unique_ptr<Sequence> inner, size_t begin, size_t end);
+
 /// Natural "human" order of file names: digit runs compare by value.
 bool naturalLess(const std::string& a, const std::string& b);
 

@@ -161,6 +161,44 @@ TEST(TuneCli, ThreeShardsTogetherAreTheWholeSweep) {
   EXPECT_EQ(slurp(out / "ranking.csv"), slurp(whole / "ranking.csv"));
 }
 
+TEST(TuneCli, TheTopTrialsAreScoredOnHeldOutDataAsBenchScoresThem) {
+  // Tuned on frames 0-599 of the world, held out: frames 300 to the end (another range is all it takes).
+  const fs::path dir = fresh("tune_held");
+  const Result r = tune(dir, "--frames 0:600 --eval-on-frames 300: --eval-top 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = csvRows(dir / "ranking.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  const std::string header = slurp(dir / "ranking.csv").substr(0, slurp(dir / "ranking.csv").find('\n'));
+  EXPECT_NE(header.find(",auc,held_out_auc,r_at_100p,"), std::string::npos) << header;
+  // Columns: rank, trial, 2 options, auc, held_out_auc.
+  EXPECT_FALSE(rows[0][5].empty());
+  EXPECT_FALSE(rows[1][5].empty());
+  EXPECT_TRUE(rows[2][5].empty());  // only the top 2 are held out
+  const Json held = Json::parse(slurp(dir / "held_out.json"));
+  ASSERT_EQ(held["trials"].size(), 2u);
+  EXPECT_EQ(held["dataset"]["frames"], Json({300, 888}));
+  EXPECT_EQ(held["trials"][0]["trial"].get<size_t>(), std::stoul(rows[0][1]));
+  // The best trial on the held-out frames, by bench: the same numbers.
+  const fs::path bench = fresh("tune_held_bench");
+  ASSERT_EQ(run("bench --quiet " + world() + " --frames 300: --config " + (dir / "best.json").string() + " --out " + bench.string()).status, 0);
+  const Json b = Json::parse(slurp(bench / "results.json"));
+  EXPECT_EQ(b["dataset"]["frames"], Json({300, 888}));
+  EXPECT_EQ(b["runs"][0]["retrieval"]["auc"], held["trials"][0]["metrics"]["auc"]);
+  EXPECT_EQ(b["runs"][0]["learning"]["tp"], held["trials"][0]["metrics"]["tp"]);
+  // A second dataset of its own: another synthetic world.
+  const fs::path other = writeFile("held_world.json", R"({"width": 160, "height": 120, "seed": 7})");
+  const fs::path dir2 = fresh("tune_held_world");
+  const Result r2 = tune(dir2, "--eval-on-synth-config " + other.string() + " --eval-top 1");
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  const Json held2 = Json::parse(slurp(dir2 / "held_out.json"));
+  EXPECT_EQ(held2["dataset"]["synthetic"]["seed"], 7);
+  EXPECT_EQ(held2["trials"].size(), 1u);
+  // Run again without held-out data: the stale file goes, the column too.
+  ASSERT_EQ(tune(dir2).status, 0);
+  EXPECT_FALSE(fs::exists(dir2 / "held_out.json"));
+  EXPECT_EQ(slurp(dir2 / "ranking.csv").find("held_out"), std::string::npos);
+}
+
 TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
   const fs::path unknown = writeFile("bad_space.json", R"({"vt_treshold": [0.1]})");
   const fs::path other = writeFile("other_space.json", R"({"vt_match_threshold": [0.05]})");
@@ -176,6 +214,13 @@ TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
       {"--space " + spaceFile().string() + " --metric auroc", 3, "--metric 'auroc': valid metrics: auc"},
       {"--space " + spaceFile().string() + " --metric f1 --mode retrieval", 3, "--metric f1 is a learning metric"},
       {"--space " + spaceFile().string() + " --strategy random", 3, "--strategy random needs --trials N"},
+      {"--space " + spaceFile().string() + " --frames 5:2", 3, "--frames '5:2': an empty range"},
+      {"--space " + spaceFile().string() + " --frames 1-9", 3, "--frames '1-9': expected A:B"},
+      {"--space " + spaceFile().string() + " --frames 0:9999", 3, "--frames '0:9999': the data has 888 frames"},
+      {"--space " + spaceFile().string() + " --eval-on-frames x:", 3, "--eval-on-frames 'x:': expected A:B"},
+      {"--space " + spaceFile().string() + " --eval-on-frames 0:", 3, "the held-out data is the tuning data"},
+      {"--space " + spaceFile().string() + " --eval-on-gt gt.csv", 3, "--eval-on-gt needs held-out data"},
+      {"--space " + spaceFile().string() + " --eval-on-ref a", 3, "--eval-on-ref and --eval-on-query go together"},
   };
   for (const Case& c : cases) {
     const fs::path out = fresh("tune_bad");

@@ -58,6 +58,21 @@ TEST(MatchList, AsOneSequenceShiftsQueriesPastTheRefs) {
   EXPECT_EQ(one.numPairs(), 2u);
 }
 
+TEST(MatchList, RestrictedKeepsThePairsInsideAndRenumbersThem) {
+  GroundTruth gt(6, 6);
+  gt.add(2, 2);  // inside: (0, 0) of the range 2..4
+  gt.add(4, 3);  // inside: (2, 1)
+  gt.add(5, 3);  // query past the range
+  gt.add(3, 1);  // ref before it
+  gt.add(1, 4);  // query before it
+  const GroundTruth r = gt.restricted(2, 5, 2, 5);
+  EXPECT_EQ(r.numQueries(), 3u);
+  EXPECT_EQ(r.numRefs(), 3u);
+  EXPECT_EQ(r.numPairs(), 2u);
+  EXPECT_TRUE(r.contains(0, 0));
+  EXPECT_TRUE(r.contains(2, 1));
+}
+
 TEST(Positions, RevisitsNeedRadiusGapAndHeading) {
   // Frames 0..5 along x, then frame 6 back at frame 1's place facing the same
   // way, frame 7 at frame 2's place facing backwards.

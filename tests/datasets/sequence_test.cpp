@@ -83,6 +83,20 @@ TEST(Concatenate, PlaysFirstThenSecond) {
   EXPECT_EQ(seq->frame(2).at<uint8_t>(0, 0), 9);
 }
 
+TEST(ImageFolder, AFrameRangeIsItsFramesFromBegin) {
+  fs::path d = freshDir("range");
+  for (int i = 0; i < 4; ++i) cv::imwrite((d / (std::to_string(i) + ".png")).string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(10 * i)));
+  auto seq = frameRange(openImageFolder(d), 1, 3);
+  ASSERT_EQ(seq->size(), 2u);
+  EXPECT_EQ(seq->frame(0).at<uint8_t>(0, 0), 10);
+  EXPECT_EQ(seq->frame(1).at<uint8_t>(0, 0), 20);
+  EXPECT_EQ(seq->frameName(1), "2.png");
+  EXPECT_EQ(seq->frameLocation(0), (d / "1.png").string());
+  EXPECT_EQ(frameRange(openImageFolder(d), 3, 4)->size(), 1u);
+  EXPECT_THROW(frameRange(openImageFolder(d), 2, 2), Error);
+  EXPECT_THROW(frameRange(openImageFolder(d), 0, 5), Error);
+}
+
 }  // namespace
 }  // namespace ratvision::datasets
 
