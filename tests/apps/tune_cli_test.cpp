@@ -216,7 +216,7 @@ TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
       {"--space " + spaceFile().string() + " --strategy random", 3, "--strategy random needs --trials N"},
       {"--space " + spaceFile().string() + " --frames 5:2", 3, "--frames '5:2': an empty range"},
       {"--space " + spaceFile().string() + " --frames 1-9", 3, "--frames '1-9': expected A:B"},
-      {"--space " + spaceFile().string() + " --frames 0:9999", 3, "--frames '0:9999': the data has 888 frames"},
+      {"--space " + spaceFile().string() + " --frames 0:889", 3, "--frames '0:889': the data has 888 frames"},
       {"--space " + spaceFile().string() + " --eval-on-frames x:", 3, "--eval-on-frames 'x:': expected A:B"},
       {"--space " + spaceFile().string() + " --eval-on-frames 0:", 3, "the held-out data is the tuning data"},
       {"--space " + spaceFile().string() + " --eval-on-gt gt.csv", 3, "--eval-on-gt needs held-out data"},

@@ -65,6 +65,7 @@ TEST(MatchList, RestrictedKeepsThePairsInsideAndRenumbersThem) {
   gt.add(5, 3);  // query past the range
   gt.add(3, 1);  // ref before it
   gt.add(1, 4);  // query before it
+  gt.add(3, 5);  // ref one past its end
   const GroundTruth r = gt.restricted(2, 5, 2, 5);
   EXPECT_EQ(r.numQueries(), 3u);
   EXPECT_EQ(r.numRefs(), 3u);
