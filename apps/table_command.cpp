@@ -12,16 +12,17 @@ namespace fs = std::filesystem;
 
 void addTableCommand(CLI::App& app, TableArgs& a) {
   CLI::App* c = app.add_subcommand(
-      "table", "Comparison table of bench and slam run folders: Markdown, CSV, LaTeX or JSON (docs/tables.md)");
-  c->add_option("runs", a.folders, "Run folders of `ratvision bench` or `ratvision slam`")->required();
+      "table", "Comparison table of bench, slam and tune run folders: Markdown, CSV, LaTeX or JSON (docs/tables.md)");
+  c->add_option("runs", a.folders, "Run folders of `ratvision bench`, `ratvision slam` or `ratvision tune`")->required();
   c->add_option("--rows", a.rows,
-                "Row keys, comma-separated: folder, command, dataset, descriptor, preset, backend, or a path "
-                "such as options.NAME (default: descriptor; dataset first when there are several; backend for slam)")
+                "Row keys, comma-separated: folder, command, dataset, descriptor, preset, backend, mode, trial, or "
+                "a path such as options.NAME (default: descriptor; dataset first when there are several; backend "
+                "for slam; trial and the searched options for tune)")
       ->delimiter(',')
       ->allow_extra_args(false);
   c->add_option("--columns", a.columns, "Pivot key: one column per metric and value of this key");
   c->add_option("--metrics", a.metrics,
-                "Metrics, comma-separated paths in a run of results.json, e.g. retrieval.auc,learning.tp,map.ate_rmse_m")
+                "Metrics, comma-separated paths in a run, e.g. retrieval.auc,learning.tp,map.ate_rmse_m")
       ->delimiter(',')
       ->allow_extra_args(false);
   c->add_option("--style", a.style, "plain, or paper: the FT-RatSLAM paper's Table 1 from bench learning mode")

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <fstream>
 #include <map>
 
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/output_folder.h"
 #include "eval/result_files.h"
+#include "eval/tune.h"
 
 namespace ratvision::eval {
 namespace fs = std::filesystem;
@@ -37,6 +39,7 @@ constexpr MetricInfo kMetrics[] = {
     {"learning.tp", "TP", kHi},
     {"learning.fp", "FP", kLo},
     {"learning.fn", "FN", kLo},
+    {"learning.f1", "F1", kHi},
     {"learning.precision", "precision", kHi},
     {"learning.recall", "recall", kHi},
     {"learning.templates", "templates", kNo},
@@ -62,10 +65,18 @@ const std::vector<std::string> kBenchMetrics = {"retrieval.auc",  "retrieval.r_a
                                                 "learning.precision", "learning.recall"};
 const std::vector<std::string> kSlamMetrics = {"front_end.lc_precision", "front_end.lc_recall", "map.lc_tp",
                                                "map.lc_fp",  "map.lc_precision", "map.lc_recall", "map.ate_rmse_m"};
+// A tune folder's: those of its sweep's mode.
+const std::vector<std::string> kTuneRetrievalMetrics = {"retrieval.auc", "retrieval.r_at_100p",
+                                                        "retrieval.recall_at_1", "retrieval.max_f1"};
+const std::vector<std::string> kTuneLearningMetrics = {"learning.f1", "learning.precision", "learning.recall",
+                                                       "learning.tp", "learning.fp", "learning.fn"};
+// Where a trial's metrics (eval::trialMetrics) go in its run entry: where a bench run has them.
+constexpr const char* kTrialRetrieval[] = {"auc", "r_at_100p", "recall_at_1", "max_f1"};
+constexpr const char* kTrialLearning[] = {"f1", "precision", "recall", "tp", "fp", "fn", "templates"};
 // The paper's Table 1: dataset, method, expected loop closures, TP, FP, FN, precision, recall.
 const std::vector<std::string> kPaperMetrics = {"learning.expected", "learning.tp", "learning.fp",
                                                 "learning.fn",       "learning.precision", "learning.recall"};
-const char* const kNamedKeys = "folder, command, dataset, descriptor, preset, backend";
+const char* const kNamedKeys = "folder, command, dataset, descriptor, preset, backend, mode, trial";
 
 const MetricInfo* findMetric(const std::string& path) {
   for (const auto& m : kMetrics)
@@ -89,15 +100,33 @@ const Json* atPath(const Json& j, const std::string& path) {
   }
 }
 
+// The mode(s) a run was scored in: a tune trial's its sweep's; a slam run's
+// learning (the store's learning-mode events drive the map); a bench run's
+// those it has results of ("retrieval+learning", none when skipped).
+const Json* modeValue(const TableRun& r, Json& scratch) {
+  if (r.command == "tune") return atPath(r.context, "sweep.mode");
+  if (r.command == "slam") return &(scratch = "learning");
+  std::string modes;
+  for (const char* m : {"retrieval", "learning"})
+    if (r.run.contains(m) && r.run[m].is_object()) modes += (modes.empty() ? "" : "+") + std::string(m);
+  return modes.empty() ? nullptr : &(scratch = modes);
+}
+
 // A row or column key's value in a run: the named keys, else a path in the
 // run entry, else in the folder's context; nullptr when absent.
 const Json* keyValue(const TableRun& r, const std::string& key, Json& scratch) {
   if (key == "folder") return &(scratch = r.folder);
   if (key == "command") return &(scratch = r.command);
   if (key == "dataset") return &(scratch = r.dataset);
-  if (key == "descriptor") return atPath(r.run, r.command == "bench" ? "label" : "descriptor");
+  if (key == "descriptor") return atPath(r.run, r.command == "slam" ? "descriptor" : "label");
+  if (key == "mode") return modeValue(r, scratch);
   if (const Json* v = atPath(r.run, key)) return v;
   return atPath(r.context, key);
+}
+
+// The file a run's values come from, for messages.
+std::string sourceFile(const TableRun& r) {
+  return r.folder + (r.command == "tune" ? "/trials.jsonl" : "/results.json");
 }
 
 // The text of a key in a run; nullopt when missing (absent or null).
@@ -108,7 +137,7 @@ std::optional<std::string> keyText(const TableRun& r, const std::string& key) {
   if (v->is_string()) return v->get<std::string>();
   if (v->is_boolean()) return v->get<bool>() ? "true" : "false";
   if (v->is_number()) return formatNumber(v->get<double>());
-  throwConfig("key '" + abbreviate(key) + "' is not a single value in " + r.folder + "/results.json (it is " +
+  throwConfig("key '" + abbreviate(key) + "' is not a single value in " + sourceFile(r) + " (it is " +
               (v->is_object() ? "an object" : "an array") + "; name a field inside it, e.g. " + key + ".NAME)");
 }
 
@@ -118,7 +147,7 @@ std::optional<double> metricValue(const TableRun& r, const std::string& path) {
   const Json* v = atPath(r.run, path);
   if (!v || v->is_null()) return std::nullopt;
   if (!v->is_number())
-    throwConfig("metric '" + abbreviate(path) + "' is not a number in " + r.folder + "/results.json");
+    throwConfig("metric '" + abbreviate(path) + "' is not a number in " + sourceFile(r));
   return v->get<double>();
 }
 
@@ -148,8 +177,64 @@ std::string datasetName(const Json& d) {
   return parent.empty() ? source.filename().string() : parent + "/" + source.filename().string();
 }
 
+// A folder's dataset description as compared: without a slam run's choice
+// of odometry, which is method, not data.
+Json dataOf(Json dataset) {
+  dataset.erase("odometry");
+  return dataset;
+}
+
 [[noreturn]] void incomplete(const fs::path& file, const std::string& what) {
   throwInput(file.string() + ": incomplete results.json: " + what);
+}
+
+// A tune folder's finished trials, each a run entry as a bench run's: label
+// trial-N, the full options (the base with the trial's params), the metrics
+// under retrieval and learning, the raw ones under metrics.
+std::vector<TableRun> readTuneFolder(const fs::path& folder) {
+  const std::string name = folder.string();
+  const fs::path file = folder / "trials.jsonl";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throwInput(name + ": no trials.jsonl (not a tune folder `ratvision tune` made)");
+  if (!std::ifstream(file)) throwInput(name + ": cannot read trials.jsonl");
+  const TrialLog log = readTrialLog(file);
+  const Json& sweep = log.sweep;
+  if (!sweep.is_object()) throwInput(file.string() + ": no sweep (the first line is not a complete {\"sweep\": ...})");
+  for (const char* k : {"descriptor", "mode"})
+    if (!sweep.contains(k) || !sweep[k].is_string()) throwInput(file.string() + ": the sweep has no \"" + k + "\"");
+  for (const char* k : {"base_options", "space", "dataset"})
+    if (!sweep.contains(k) || !sweep[k].is_object())
+      throwInput(file.string() + ": the sweep has no \"" + k + "\" object");
+  if (log.trials.empty()) throwInput(name + ": no finished trial in trials.jsonl");
+  const auto field = [](const Json& j, const char* k) { return j.contains(k) ? j[k] : Json(); };
+  const Json context = {{"dataset", sweep["dataset"]},
+                        {"config", {{"min_gap", field(sweep, "min_gap")}, {"store", field(sweep, "store")}}},
+                        {"sweep", sweep}};
+  std::vector<TableRun> runs;
+  for (const Json& t : log.trials) {
+    const size_t index = t["trial"].get<size_t>();
+    const Json &params = t["params"], &metrics = t["metrics"];
+    if (!params.is_object() || !metrics.is_object())
+      throwInput(file.string() + ": trial " + std::to_string(index) + ": params and metrics must be objects");
+    Json options = sweep["base_options"];
+    for (const auto& [k, v] : params.items()) options[k] = v;
+    Json run = {{"label", "trial-" + std::to_string(index)},
+                {"descriptor", sweep["descriptor"]},
+                {"preset", nullptr},
+                {"trial", index},
+                {"params", params},
+                {"options", options},
+                {"metrics", metrics},
+                {"seconds", field(t, "seconds")},
+                {"retrieval", Json::object()},
+                {"learning", Json::object()}};
+    for (const char* m : kTrialRetrieval)
+      if (metrics.contains(m)) run["retrieval"][m] = metrics[m];
+    for (const char* m : kTrialLearning)
+      if (metrics.contains(m)) run["learning"][m] = metrics[m];
+    runs.push_back({name, "tune", datasetName(sweep["dataset"]), dataOf(sweep["dataset"]), run, context});
+  }
+  return runs;
 }
 
 }  // namespace
@@ -161,8 +246,10 @@ std::vector<TableRun> readRunFolder(const fs::path& folder) {
   if (!fs::is_directory(folder, ec)) throwInput(name + ": not a folder (give run folders)");
   const std::string command = runFolderCommand(folder);
   if (command.empty()) throwInput(name + ": not a RatVision run folder (no " + kRunMarker + " marker)");
+  if (command == "tune") return readTuneFolder(folder);
   if (command != "bench" && command != "slam")
-    throwInput(name + ": written by `ratvision " + abbreviate(command) + "`; tables read bench and slam run folders");
+    throwInput(name + ": written by `ratvision " + abbreviate(command) +
+               "`; tables read bench, slam and tune run folders");
   const fs::path file = folder / "results.json";
   if (!fs::exists(file, ec)) throwInput(name + ": no results.json (the run did not finish)");
   const Json j = readJsonFile(file, ErrorKind::kInput);
@@ -174,8 +261,7 @@ std::vector<TableRun> readRunFolder(const fs::path& folder) {
                                                                : std::vector<const char*>{"descriptor", "backend", "map"};
   Json context = j;
   context.erase("runs");
-  Json dataset = j["dataset"];
-  dataset.erase("odometry");  // a slam run's choice of method, not data
+  const Json dataset = dataOf(j["dataset"]);
   std::vector<TableRun> runs;
   for (size_t i = 0; i < j["runs"].size(); ++i) {
     const Json& run = j["runs"][i];
@@ -196,13 +282,24 @@ Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
   if (spec.digits && (*spec.digits < 0 || *spec.digits > 12)) throwConfig("digits must be in [0, 12]");
   const int digits = spec.digits.value_or(spec.paper ? 1 : 3);
 
+  // Adds the items of `list` that are not in `to` yet, in order.
+  const auto add = [](std::vector<std::string>& to, const std::vector<std::string>& list) {
+    for (const auto& k : list)
+      if (std::find(to.begin(), to.end(), k) == to.end()) to.push_back(k);
+  };
   bool any_bench = false, any_slam = false;
-  std::vector<std::string> names;  // distinct dataset names, in order
+  std::vector<std::string> tune_folders;  // distinct, in order
+  std::vector<std::string> names;         // distinct dataset names, in order
   std::map<std::string, const TableRun*> first_of_name;
   for (const auto& r : runs) {
     if (spec.paper && r.command != "bench")
-      throwInput(r.folder + ": a slam run folder; --style paper reads the learning-mode runs of `ratvision bench`");
-    (r.command == "bench" ? any_bench : any_slam) = true;
+      throwInput(r.folder + ": a " + r.command +
+                 " run folder; --style paper reads the learning-mode runs of `ratvision bench`");
+    if (r.command == "tune") {
+      add(tune_folders, {r.folder});
+    } else {
+      (r.command == "bench" ? any_bench : any_slam) = true;
+    }
     const auto [it, added] = first_of_name.emplace(r.dataset, &r);
     if (added) names.push_back(r.dataset);
     if (it->second->dataset_json != r.dataset_json)
@@ -216,16 +313,31 @@ Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
     metrics = kPaperMetrics;
   }
   if (keys.empty()) {
-    // dataset, descriptor, backend: those that tell runs apart, but the pivoted one.
-    for (const char* k : {"dataset", "descriptor", "backend"}) {
-      const bool wanted = std::string(k) == "dataset" ? names.size() > 1 : std::string(k) == "descriptor" || any_slam;
-      if (wanted && spec.columns != k) keys.push_back(k);
+    // dataset, descriptor, backend, the tune folder when trial numbers of
+    // several sweeps meet, trial and the searched options: those that tell
+    // runs apart, but the pivoted one.
+    std::vector<std::string> defaults;
+    if (names.size() > 1) defaults.push_back("dataset");
+    if (any_bench || any_slam) defaults.push_back("descriptor");
+    if (any_slam) defaults.push_back("backend");
+    if (tune_folders.size() > 1) defaults.push_back("folder");
+    if (!tune_folders.empty()) defaults.push_back("trial");
+    for (const auto& r : runs) {
+      const Json* space = r.command == "tune" ? atPath(r.context, "sweep.space") : nullptr;
+      if (space && space->is_object())
+        for (const auto& [k, unused] : space->items()) add(defaults, {"options." + k});
     }
+    for (const auto& k : defaults)
+      if (spec.columns != k) keys.push_back(k);
     if (keys.empty()) keys.push_back("dataset");
   }
   if (metrics.empty()) {
-    if (any_bench) metrics = kBenchMetrics;
-    if (any_slam) metrics.insert(metrics.end(), kSlamMetrics.begin(), kSlamMetrics.end());
+    if (any_bench) add(metrics, kBenchMetrics);
+    if (any_slam) add(metrics, kSlamMetrics);
+    for (const auto& r : runs) {
+      const Json* mode = r.command == "tune" ? atPath(r.context, "sweep.mode") : nullptr;
+      if (mode) add(metrics, *mode == "learning" ? kTuneLearningMetrics : kTuneRetrievalMetrics);
+    }
   }
   const bool dataset_key = std::count(keys.begin(), keys.end(), "dataset") > 0;
   if (!dataset_key && spec.columns != "dataset" && names.size() > 1) {
@@ -243,14 +355,14 @@ Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
     Json scratch;
     if (std::none_of(runs.begin(), runs.end(), [&](const TableRun& r) { return keyValue(r, k, scratch) != nullptr; }))
       throwConfig("key '" + abbreviate(k) + "' is in none of the runs; keys: " + kNamedKeys +
-                  ", or a path in results.json such as options.NAME or config.NAME");
+                  ", or a path in a run such as options.NAME or config.NAME (docs/tables.md)");
   }
   std::vector<bool> integer(metrics.size(), true);
   for (size_t m = 0; m < metrics.size(); ++m) {
     if (!spec.metrics.empty() &&
         std::none_of(runs.begin(), runs.end(), [&](const TableRun& r) { return atPath(r.run, metrics[m]); }))
       throwConfig("metric '" + abbreviate(metrics[m]) +
-                  "' is in none of the runs; a metric is a path in a run of results.json, such as retrieval.auc, "
+                  "' is in none of the runs; a metric is a path in a run, such as retrieval.auc, "
                   "learning.tp or map.lc_recall (docs/tables.md lists them)");
     for (const auto& r : runs) {
       const Json* v = atPath(r.run, metrics[m]);

@@ -1,7 +1,8 @@
 #pragma once
 
 // Comparison tables from run folders (`ratvision table`, docs/tables.md):
-// read the runs of bench and slam folders, choose rows, a pivot column and
+// read the runs of bench and slam folders and the trials of tune folders,
+// choose rows, a pivot column and
 // metrics by name, mark the best value of each metric column, and format the
 // table as Markdown, CSV, LaTeX (booktabs) or JSON. Pure functions but the
 // reader.
@@ -15,19 +16,23 @@
 
 namespace ratvision::eval {
 
-/// One run (one entry of results.json's "runs") of a run folder.
+/// One run (one entry of results.json's "runs", or one finished trial of a
+/// tune folder) of a run folder.
 struct TableRun {
   std::string folder;   // the run folder as given
-  std::string command;  // "bench" or "slam": what wrote the folder
+  std::string command;  // "bench", "slam" or "tune": what wrote the folder
   std::string dataset;  // short name: "synthetic 320x240", "nordland-64x32 summer/winter", ...
   Json dataset_json;    // the folder's dataset description without "odometry": equal means the same data
-  Json run;             // the runs[] entry
-  Json context;         // results.json without "runs" (dataset, config, software, ...)
+  Json run;             // the runs[] entry; a trial's as a bench run's (docs/tables.md, "Tune folders")
+  Json context;         // results.json without "runs" (dataset, config, software, ...); a tune
+                        // folder's {"dataset", "config": {min_gap, store}, "sweep"}
 };
 
-/// The runs of one run folder. Throws an input error naming the folder when
-/// it is missing, is not a RatVision run folder, was written by a command
-/// other than bench or slam, or has no complete results.json.
+/// The runs of one run folder: a bench or slam folder's runs, a tune
+/// folder's finished trials. Throws an input error naming the folder when
+/// it is missing, is not a RatVision run folder, was written by another
+/// command, has no complete results.json, or (tune) has no readable
+/// trials.jsonl with its sweep and a finished trial.
 std::vector<TableRun> readRunFolder(const std::filesystem::path& folder);
 
 /// Which way a metric is better; kNone is never marked.

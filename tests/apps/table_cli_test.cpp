@@ -1,6 +1,7 @@
-// End-to-end tests of `ratvision table` on small bench and slam runs made
-// here: the numbers of results.json rounded in the table, the formats, the
-// paper style, --out written whole or not at all, and every refusal.
+// End-to-end tests of `ratvision table` on small bench, slam and tune runs
+// made here: the numbers of results.json and trials.jsonl rounded in the
+// table, the formats, the paper style, --out written whole or not at all,
+// and every refusal.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -169,6 +170,95 @@ TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
   ASSERT_EQ(both.status, 0) << both.err;
   EXPECT_TRUE(has(both.out, "dataset,descriptor,TP\nsynthetic 160x120,intensity,"));
   EXPECT_TRUE(has(both.out, "\nsynthetic 128x96,intensity,"));
+}
+
+// A tune folder (made once): the intensity profile's threshold at two values
+// on the default synthetic world.
+const fs::path& smallTune() {
+  static const fs::path made = [] {
+    const fs::path space = config("tiny_space.json", R"({"vt_match_threshold": [0.02, 0.05]})");
+    const fs::path out = fresh("tune_run");
+    const Result r = run("tune --quiet --space " + space.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return out;
+  }();
+  return made;
+}
+
+// The lines of a tune folder's log, in file order: the sweep, then the trials.
+std::vector<Json> logLines(const fs::path& folder) {
+  std::vector<Json> out;
+  std::ifstream in(folder / "trials.jsonl");
+  for (std::string line; std::getline(in, line);) out.push_back(Json::parse(line));
+  return out;
+}
+
+TEST(TableCli, TuneFolderGivesOneRowPerTrialWithTheNumbersOfItsLog) {
+  const fs::path tune = smallTune();
+  std::vector<Json> trials = logLines(tune);
+  const Json sweep = trials.at(0)["sweep"];
+  trials.erase(trials.begin());
+  ASSERT_EQ(trials.size(), 2u);
+  // The default: trial and the searched option, the retrieval metrics of the sweep's mode.
+  const Result r = run("table --format csv " + tune.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string expected = "trial,options.vt_match_threshold,AUC,R@100P,R@1,max F1\n";
+  for (const Json& t : trials) {
+    const Json& m = t["metrics"];
+    expected += std::to_string(t["trial"].get<size_t>()) + "," + t["params"]["vt_match_threshold"].dump() + "," +
+                fixed(m["auc"].get<double>(), 3) + "," + fixed(m["r_at_100p"].get<double>(), 3) + "," +
+                fixed(m["recall_at_1"].get<double>(), 3) + "," + fixed(m["max_f1"].get<double>(), 3) + "\n";
+  }
+  EXPECT_EQ(r.out, expected);
+  EXPECT_TRUE(has(r.out, "\n0,0.02,")) << r.out;  // the grid's trial 0 is the first value
+  EXPECT_TRUE(has(r.out, "\n1,0.05,")) << r.out;
+
+  // Twelve digits and the learning counts: the log's numbers.
+  const Result j = run("table --format json --digits 12 --rows descriptor,mode,options.vt_shift_match "
+                       "--metrics retrieval.auc,learning.tp,learning.fp,learning.precision " + tune.string());
+  ASSERT_EQ(j.status, 0) << j.err;
+  const Json rows = Json::parse(j.out)["rows"];
+  ASSERT_EQ(rows.size(), 2u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Json& m = trials[i]["metrics"];
+    EXPECT_EQ(rows[i][0], "trial-" + std::to_string(trials[i]["trial"].get<size_t>()));
+    EXPECT_EQ(rows[i][1], "retrieval");
+    EXPECT_EQ(rows[i][2], sweep["base_options"]["vt_shift_match"].dump());  // not searched: the base's
+    EXPECT_NEAR(rows[i][3].get<double>(), m["auc"].get<double>(), 1e-12);
+    EXPECT_EQ(rows[i][4], m["tp"]);
+    EXPECT_EQ(rows[i][5], m["fp"]);
+    EXPECT_NEAR(rows[i][6].get<double>(), m["precision"].get<double>(), 1e-12);
+  }
+
+  // A bench folder of the same world goes into one table with it (one
+  // dataset); a bench folder of another world does not.
+  const fs::path bench = fresh("bench_default_world"), other_world = smallRun("bench");
+  const fs::path intensity =
+      config("intensity.json", R"({"descriptor": "intensity_profile", "options": {}, "source": "test"})");
+  ASSERT_EQ(run("bench --quiet --config " + intensity.string() + " --out " + bench.string()).status, 0);
+  const Result both = run("table --format csv --rows descriptor,mode --metrics retrieval.auc " + bench.string() + " " +
+                          tune.string());
+  ASSERT_EQ(both.status, 0) << both.err;
+  const double bench_auc = results(bench)["runs"][0]["retrieval"]["auc"].get<double>();
+  std::string rows_of_both = "descriptor,mode,AUC\nintensity,retrieval+learning," + fixed(bench_auc, 3) + "\n";
+  for (const Json& t : trials)
+    rows_of_both += "trial-" + std::to_string(t["trial"].get<size_t>()) + ",retrieval," +
+                    fixed(t["metrics"]["auc"].get<double>(), 3) + "\n";
+  EXPECT_EQ(both.out, rows_of_both);
+  const Result mixed = run("table --rows descriptor " + other_world.string() + " " + tune.string());
+  EXPECT_EQ(mixed.status, 4);
+  EXPECT_EQ(lines(mixed.err), 1u) << mixed.err;
+  EXPECT_TRUE(has(mixed.err, tune.string() + ": dataset 'synthetic 320x240' differs from 'synthetic 160x120'"))
+      << mixed.err;
+
+  // A tune folder that has not finished a trial yet.
+  const fs::path empty = fresh("tune_empty");
+  fs::copy(tune, empty, fs::copy_options::recursive);
+  const std::string log = slurp(tune / "trials.jsonl");
+  std::ofstream(empty / "trials.jsonl", std::ios::trunc) << log.substr(0, log.find('\n') + 1);
+  const Result e = run("table " + empty.string());
+  EXPECT_EQ(e.status, 4);
+  EXPECT_EQ(e.err, "ratvision: error: " + empty.string() + ": no finished trial in trials.jsonl\n");
 }
 
 }  // namespace

@@ -325,5 +325,188 @@ TEST(Table, ReadsRunFoldersAndRefusesAnythingElseNamingIt) {
   }
 }
 
+// A sweep of `mode` over vt_match_threshold on a synthetic world `width` wide.
+Json sweepOf(const std::string& mode, int width = 160) {
+  return {{"descriptor", "intensity_profile"},
+          {"base_options", {{"vt_match_threshold", 0.1}, {"vt_shift_match", 4}}},
+          {"space", {{"vt_match_threshold", {0.02, 0.05}}}},
+          {"dataset", {{"posing", "one_sequence"}, {"source", "synthetic"},
+                       {"synthetic", {{"width", width}, {"height", 120}}}}},
+          {"metric", mode == "learning" ? "f1" : "auc"}, {"mode", mode}, {"strategy", "grid"},
+          {"min_gap", 50}, {"store", "fast"}};
+}
+
+// Two finished trials (1, then 0) and a third cut short by a kill; a
+// learning sweep's have no retrieval metrics (null, as trialMetrics writes them).
+std::string trialsOf(const std::string& mode) {
+  Json one = {{"trial", 1}, {"params", {{"vt_match_threshold", 0.05}}}, {"seconds", 1.5},
+              {"metrics", {{"auc", 0.875}, {"r_at_100p", 0.25}, {"recall_at_1", 0.5}, {"max_f1", 0.625}, {"f1", 0.4},
+                           {"precision", 0.5}, {"recall", 0.375}, {"tp", 3}, {"fp", 3}, {"fn", 5}, {"templates", 40}}}};
+  Json zero = {{"trial", 0}, {"params", {{"vt_match_threshold", 0.02}}}, {"seconds", 2.5},
+               {"metrics", {{"auc", 0.75}, {"r_at_100p", 0.125}, {"recall_at_1", 0.25}, {"max_f1", 0.5}, {"f1", 0.5},
+                            {"precision", 0.75}, {"recall", 0.25}, {"tp", 2}, {"fp", 1}, {"fn", 6}, {"templates", 60}}}};
+  if (mode == "learning")
+    for (Json* t : {&one, &zero})
+      for (const char* k : {"auc", "r_at_100p", "recall_at_1", "max_f1"}) (*t)["metrics"][k] = nullptr;
+  return one.dump() + "\n" + zero.dump() + "\n" + R"({"trial":2,"params":{"vt_mat)";
+}
+
+// A folder with the tune marker and `log` as its trials.jsonl.
+fs::path logFolder(const std::string& name, const std::string& log) {
+  const fs::path dir = folderWith(name, R"({"id":"4","command":"tune"})", "");
+  ratvision::testing::writeFile(name + "/trials.jsonl", log);
+  return dir;
+}
+
+// A tune folder: trials.jsonl of the sweep line and `trials` after it.
+fs::path tuneFolder(const std::string& name, const Json& sweep, const std::string& trials) {
+  return logFolder(name, Json{{"sweep", sweep}}.dump() + "\n" + trials);
+}
+
+// A tune folder of the sweep's trials (trialsOf).
+fs::path tuneFolder(const std::string& name, const Json& sweep) {
+  return tuneFolder(name, sweep, trialsOf(sweep["mode"].get<std::string>()));
+}
+
+TEST(Table, TuneFolderTrialsAreRowsWithTheirOptionsAndTheMetricsOfTheirMode) {
+  const std::vector<TableRun> runs = readRunFolder(tuneFolder("tune_retrieval", sweepOf("retrieval")));
+  ASSERT_EQ(runs.size(), 2u);  // the line cut short is no trial
+  EXPECT_EQ(runs[0].command, "tune");
+  EXPECT_EQ(runs[0].dataset, "synthetic 160x120");
+  EXPECT_EQ(runs[0].run["label"], "trial-1");
+  EXPECT_EQ(runs[0].run["trial"], 1);
+  EXPECT_EQ(runs[0].run["options"], Json({{"vt_match_threshold", 0.05}, {"vt_shift_match", 4}}));  // base + params
+  EXPECT_EQ(runs[1].run["options"]["vt_match_threshold"], 0.02);
+  EXPECT_EQ(runs[0].run["retrieval"]["auc"], 0.875);
+  EXPECT_EQ(runs[0].run["learning"]["f1"], 0.4);
+  EXPECT_EQ(runs[0].run["learning"]["fn"], 5);
+  EXPECT_EQ(runs[0].context["config"]["min_gap"], 50);
+  EXPECT_EQ(runs[0].context["sweep"]["metric"], "auc");
+  // Rows: the trial and the searched option; metrics: retrieval's.
+  const Table t = buildTable(runs, {});
+  EXPECT_EQ(formatCsv(t),
+            "trial,options.vt_match_threshold,AUC,R@100P,R@1,max F1\n"
+            "1,0.05,0.875,0.250,0.500,0.625\n"
+            "0,0.02,0.750,0.125,0.250,0.500\n");
+  EXPECT_EQ(bests(t, 2), (std::vector<bool>{true, false}));
+  TableSpec spec;
+  spec.rows = {"descriptor", "options.vt_shift_match", "config.store", "sweep.strategy"};
+  spec.metrics = {"learning.templates", "metrics.tp", "seconds"};
+  EXPECT_EQ(formatCsv(buildTable(runs, spec)),
+            "descriptor,options.vt_shift_match,config.store,sweep.strategy,templates,metrics.tp,seconds\n"
+            "trial-1,4,fast,grid,40,3,1.500\ntrial-0,4,fast,grid,60,2,2.500\n");
+
+  // A learning sweep: the learning metrics, F1 first.
+  const Table l = buildTable(readRunFolder(tuneFolder("tune_learning", sweepOf("learning"))), {});
+  EXPECT_EQ(formatCsv(l),
+            "trial,options.vt_match_threshold,F1,precision,recall,TP,FP,FN\n"
+            "1,0.05,0.400,0.500,0.375,3,3,5\n"
+            "0,0.02,0.500,0.750,0.250,2,1,6\n");
+  EXPECT_EQ(bests(l, 2), (std::vector<bool>{false, true}));  // F1: higher
+
+  // Two sweeps: their trial numbers meet, so the folder comes first; the metrics of both modes.
+  std::vector<TableRun> two = runs;
+  const std::vector<TableRun> learning = readRunFolder(tuneFolder("tune_learning", sweepOf("learning")));
+  ASSERT_TRUE(learning[0].run["retrieval"]["auc"].is_null());
+  two.insert(two.end(), learning.begin(), learning.end());
+  const Table both = buildTable(two, {});
+  ASSERT_EQ(both.key_columns, 3u);
+  EXPECT_EQ(both.columns[0].header, "folder");
+  EXPECT_EQ(texts(both, 1), (std::vector<std::string>{"1", "0", "1", "0"}));
+  ASSERT_EQ(both.columns.size(), 13u);
+  EXPECT_EQ(both.columns[7].header, "F1");
+  EXPECT_EQ(texts(both, 4), (std::vector<std::string>{"0.250", "0.125", "<missing>", "<missing>"}));  // learning: no R@100P
+}
+
+TEST(Table, ModeIsTheModesARunWasScoredIn) {
+  std::vector<TableRun> runs = readRunFolder(tuneFolder("tune_mode_l", sweepOf("learning")));
+  const std::vector<TableRun> retrieval = readRunFolder(tuneFolder("tune_mode_r", sweepOf("retrieval")));
+  runs.insert(runs.end(), retrieval.begin(), retrieval.end());
+  TableRun bench = benchRun("bench", {{"tp", 1}}, {{"auc", 0.5}}, runs[0].dataset);
+  TableRun skipped = benchRun("skipped", Json::object(), {}, runs[0].dataset);
+  skipped.run.erase("learning");
+  TableRun slam = benchRun("slam", Json::object(), {}, runs[0].dataset);
+  slam.command = "slam";
+  slam.run = {{"descriptor", "slam"}, {"backend", "cuf"}, {"front_end", {{"tp", 4}}}};
+  for (TableRun* r : {&bench, &skipped, &slam}) {
+    r->dataset_json = runs[0].dataset_json;
+    runs.push_back(*r);
+  }
+  TableSpec spec;
+  spec.rows = {"folder", "descriptor", "mode"};
+  spec.metrics = {"learning.tp"};
+  const Table t = buildTable(runs, spec);
+  EXPECT_EQ(texts(t, 2), (std::vector<std::string>{"learning", "learning", "retrieval", "retrieval",
+                                                   "retrieval+learning", "<missing>", "learning"}));
+  // A pivot on the mode.
+  spec.rows = {"folder", "descriptor"};
+  spec.columns = "mode";
+  EXPECT_EQ(buildTable(runs, spec).columns[2].header, "learning TP");
+}
+
+TEST(Table, BenchAndTuneFoldersOfOneDatasetMakeOneTableOtherDataIsRefused) {
+  const Json sweep = sweepOf("retrieval");
+  const Json results = {{"dataset", sweep["dataset"]},
+                        {"config", {{"min_gap", 50}}},
+                        {"runs", {{{"label", "intensity_profile"}, {"descriptor", "intensity_profile"},
+                                   {"preset", nullptr}, {"retrieval", {{"auc", 0.5}}}, {"learning", {{"tp", 1}}}}}}};
+  std::vector<TableRun> runs = readRunFolder(folderWith("bench_of_tune", R"({"id":"5","command":"bench"})", results.dump()));
+  const std::vector<TableRun> tune = readRunFolder(tuneFolder("tune_of_bench", sweep));
+  runs.insert(runs.end(), tune.begin(), tune.end());
+  TableSpec spec;
+  spec.metrics = {"retrieval.auc"};
+  EXPECT_EQ(formatCsv(buildTable(runs, spec)),
+            "descriptor,trial,options.vt_match_threshold,AUC\n"
+            "intensity_profile,,,0.500\ntrial-1,1,0.05,0.875\ntrial-0,0,0.02,0.750\n");
+  // The default metrics: bench's, then the tune ones bench has not.
+  const Table d = buildTable(runs, {});
+  ASSERT_EQ(d.columns.size(), 12u);
+  EXPECT_EQ(d.columns[3].header, "AUC");
+  EXPECT_EQ(d.columns[11].header, "max F1");
+
+  // Another world in a table that names no dataset; one name for other data.
+  std::vector<TableRun> other = runs;
+  const std::vector<TableRun> small = readRunFolder(tuneFolder("tune_small", sweepOf("retrieval", 128)));
+  other.insert(other.end(), small.begin(), small.end());
+  spec.rows = {"descriptor"};
+  EXPECT_TRUE(has(errorOf([&] { buildTable(other, spec); }, ErrorKind::kInput),
+                  "tune_small: dataset 'synthetic 128x120' differs from 'synthetic 160x120' of "));
+  Json radius = sweep;
+  radius["dataset"]["ground_truth"] = {{"radius_m", 1.0}};
+  std::vector<TableRun> renamed = runs;
+  const std::vector<TableRun> wide = readRunFolder(tuneFolder("tune_radius", radius));
+  renamed.insert(renamed.end(), wide.begin(), wide.end());
+  EXPECT_TRUE(has(errorOf([&] { buildTable(renamed, {}); }, ErrorKind::kInput),
+                  "tune_radius: its dataset 'synthetic 160x120' is not the data of "));
+  spec = {};
+  spec.paper = true;
+  EXPECT_TRUE(has(errorOf([&] { buildTable(tune, spec); }, ErrorKind::kInput), "tune_of_bench: a tune run folder"));
+}
+
+TEST(Table, TuneFoldersWithoutAFinishedTrialAreRefusedNamingThem) {
+  const Json sweep = sweepOf("retrieval");
+  Json no_space = sweep;
+  no_space.erase("space");
+  const std::string sweep_line = Json{{"sweep", sweep}}.dump();
+  struct Case {
+    fs::path folder;
+    std::string message;
+  };
+  const Case cases[] = {
+      {folderWith("tune_no_log", R"({"id":"6","command":"tune"})", ""), "tune_no_log: no trials.jsonl"},
+      {tuneFolder("tune_sweep_only", sweep, ""), "tune_sweep_only: no finished trial in trials.jsonl"},
+      {tuneFolder("tune_cut", sweep, R"({"trial":0,"params":{})"), "tune_cut: no finished trial in trials.jsonl"},
+      {tuneFolder("tune_no_space", no_space, trialsOf("retrieval")), "tune_no_space/trials.jsonl: the sweep has no \"space\" object"},
+      {tuneFolder("tune_bad_line", sweep, "{\"trial\": \"x\"}\n"), "tune_bad_line/trials.jsonl:2: not a trial line"},
+      {logFolder("tune_empty", ""), "tune_empty/trials.jsonl: no sweep"},
+      {logFolder("tune_half_sweep", sweep_line.substr(0, 20)), "tune_half_sweep/trials.jsonl: no sweep"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = errorOf([&] { readRunFolder(c.folder); }, ErrorKind::kInput);
+    EXPECT_TRUE(has(message, c.message)) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
 }  // namespace
 }  // namespace ratvision::eval
