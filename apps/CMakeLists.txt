@@ -1,4 +1,4 @@
-add_executable(ratvision main.cpp console.cpp bench_command.cpp data_options.cpp slam_command.cpp tune_command.cpp table_command.cpp describe_command.cpp synth_command.cpp progress.cpp)
+add_executable(ratvision main.cpp console.cpp bench_command.cpp data_options.cpp slam_command.cpp tune_command.cpp table_command.cpp report_command.cpp describe_command.cpp synth_command.cpp progress.cpp)
 target_link_libraries(ratvision PRIVATE ratvision::eval CLI11::CLI11 opencv_core)
 target_include_directories(ratvision PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ratvision PRIVATE RATVISION_VERSION="${PROJECT_VERSION}")

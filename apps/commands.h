@@ -59,6 +59,12 @@ struct TableArgs {
   bool force = false, quiet = false;
 };
 
+struct ReportArgs {
+  std::vector<std::string> folders;
+  std::string out;
+  bool force = false, quiet = false;
+};
+
 struct TuneArgs {
   DataArgs data;
   std::string space, out, preset, config;
@@ -84,6 +90,8 @@ int runSynth(const SynthArgs& args);
 int runPresets();
 void addTableCommand(CLI::App& app, TableArgs& args);
 int runTable(const TableArgs& args);
+void addReportCommand(CLI::App& app, ReportArgs& args);
+int runReport(const ReportArgs& args);
 void addTuneCommand(CLI::App& app, TuneArgs& args);
 int runTune(const TuneArgs& args, const std::string& command_line);
 

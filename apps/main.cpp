@@ -16,7 +16,7 @@ namespace {
 
 // Messages are cut here; abbreviate() also shows a library's newlines as '?'.
 constexpr size_t kMaxMessage = 400;
-constexpr const char* kCommands[] = {"bench", "slam", "tune", "table", "synth", "describe", "presets"};
+constexpr const char* kCommands[] = {"bench", "slam", "tune", "table", "report", "synth", "describe", "presets"};
 
 // The first argument that is not an option names the command; CLI11 would
 // answer a misspelt one with "A subcommand is required".
@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   apps::addTuneCommand(app, tune);
   apps::TableArgs table;
   apps::addTableCommand(app, table);
+  apps::ReportArgs report;
+  apps::addReportCommand(app, report);
   apps::SynthArgs synth;
   apps::addSynthCommand(app, synth);
   apps::DescribeArgs describe;
@@ -62,12 +64,12 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
   try {
     if (const std::string bad = unknownCommand(argc, argv); !bad.empty()) {
-      std::fprintf(err, "ratvision: usage error: unknown command '%s'; commands: bench, slam, tune, table, synth, describe, presets\n",
+      std::fprintf(err, "ratvision: usage error: unknown command '%s'; commands: bench, slam, tune, table, report, synth, describe, presets\n",
                    abbreviate(bad).c_str());
       return 2;
     }
     if (argc == 1) {
-      std::fprintf(err, "ratvision: usage error: a command is required: bench, slam, tune, table, synth, describe or presets (see --help)\n");
+      std::fprintf(err, "ratvision: usage error: a command is required: bench, slam, tune, table, report, synth, describe or presets (see --help)\n");
       return 2;
     }
     app.parse(argc, argv);
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("slam")) return apps::runSlam(slam, command_line);
     if (app.got_subcommand("tune")) return apps::runTune(tune, command_line);
     if (app.got_subcommand("table")) return apps::runTable(table);
+    if (app.got_subcommand("report")) return apps::runReport(report);
     if (app.got_subcommand("synth")) return apps::runSynth(synth);
     if (app.got_subcommand("describe")) return apps::runDescribe(describe);
     if (app.got_subcommand("presets")) return apps::runPresets();

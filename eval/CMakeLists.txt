@@ -8,7 +8,7 @@ add_custom_command(
   COMMENT "Embedding config/slam/*.json presets")
 
 ratvision_add_module(eval
-  SOURCES metrics.cpp result_files.cpp plots.cpp benchmark.cpp run_folder.cpp trajectory.cpp slam_run.cpp slam_folder.cpp table.cpp table_format.cpp tune.cpp
+  SOURCES metrics.cpp result_files.cpp plots.cpp benchmark.cpp run_folder.cpp trajectory.cpp slam_run.cpp slam_folder.cpp table.cpp table_format.cpp tune.cpp report.cpp
           ${slam_presets_cpp}
   PUBLIC_DEPS ratvision::datasets ratvision::matching ratvision::slam ratvision::common opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs Eigen3::Eigen)

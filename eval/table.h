@@ -3,7 +3,7 @@
 // Comparison tables from run folders (`ratvision table`, docs/tables.md):
 // read the runs of bench and slam folders, choose rows, a pivot column and
 // metrics by name, mark the best value of each metric column, and format the
-// table as Markdown, CSV, LaTeX (booktabs) or JSON. Pure functions but the
+// table as Markdown, CSV, LaTeX (booktabs), JSON or HTML. Pure functions but the
 // reader.
 
 #include <filesystem>
@@ -84,7 +84,15 @@ std::string formatLatex(const Table& table);
 /// numbers, missing cells null.
 std::string formatJson(const Table& table);
 
+/// An HTML <table>: a <thead> of headers and a <tbody>; best values in
+/// <strong>, missing cells "–", metric cells of class "num"; grouping as in
+/// Markdown; text escaped.
+std::string formatHtml(const Table& table);
+
 /// `text` with LaTeX's special characters escaped.
 std::string latexEscape(const std::string& text);
+/// `text` with HTML's & < > " as character references (for text and
+/// double-quoted attributes).
+std::string htmlEscape(const std::string& text);
 
 }  // namespace ratvision::eval

@@ -1,4 +1,4 @@
-// The table's four formats: Markdown, CSV, LaTeX (booktabs) and JSON.
+// The table's formats: Markdown, CSV, LaTeX (booktabs), JSON and HTML.
 #include <algorithm>
 
 #include "eval/table.h"
@@ -149,6 +149,43 @@ std::string formatJson(const Table& t) {
   }
   return "{\n  \"columns\": " + columns.dump() + ",\n  \"rows\": [\n" + rows + "  ],\n  \"best\": [\n" + best +
          "  ]\n}\n";
+}
+
+std::string htmlEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char ch : text) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+std::string formatHtml(const Table& t) {
+  const auto open = [&](const char* tag, size_t c) {
+    return std::string("<") + tag + (t.columns[c].metric ? " class=\"num\">" : ">");
+  };
+  std::string out = "<table>\n<thead><tr>";
+  for (size_t c = 0; c < t.columns.size(); ++c) out += open("th", c) + htmlEscape(t.columns[c].header) + "</th>";
+  out += "</tr></thead>\n<tbody>\n";
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    out += "<tr>";
+    for (size_t c = 0; c < t.columns.size(); ++c) {
+      const TableCell& cell = t.rows[r][c];
+      std::string s = !cell.present ? kMissingMarkdown : htmlEscape(cell.text);
+      if (cell.present && t.columns[c].percent) s += "%";
+      if (cell.best) s = "<strong>" + s + "</strong>";
+      if (c == 0 && repeatsGroup(t, r)) s.clear();
+      out += open("td", c) + s + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</tbody>\n</table>\n";
 }
 
 }  // namespace ratvision::eval

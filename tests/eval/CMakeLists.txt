@@ -7,3 +7,4 @@ ratvision_add_test(eval_slam_run_test SOURCES slam_run_test.cpp DEPS ratvision::
 ratvision_add_test(eval_trajectory_test SOURCES trajectory_test.cpp DEPS ratvision::eval Eigen3::Eigen)
 ratvision_add_test(eval_table_test SOURCES table_test.cpp DEPS ratvision::eval)
 ratvision_add_test(eval_tune_test SOURCES tune_test.cpp DEPS ratvision::eval)
+ratvision_add_test(eval_report_test SOURCES report_test.cpp DEPS ratvision::eval opencv_core)
