@@ -27,3 +27,13 @@ ratvision_add_test(tune_cli_test SOURCES tune_cli_test.cpp DEPS nlohmann_json::n
 target_compile_definitions(tune_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(tune_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(tune_cli_test ratvision)
+
+ratvision_add_test(report_cli_test SOURCES report_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(report_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(report_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(report_cli_test ratvision)
+
+ratvision_add_test(report_browser_test SOURCES report_browser_test.cpp DEPS opencv_core opencv_imgcodecs)
+target_compile_definitions(report_browser_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(report_browser_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(report_browser_test ratvision)

@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,6 +37,31 @@ inline fs::path fresh(const std::string& name) {
   fs::path d = tmpRoot() / name;
   fs::remove_all(d);
   return d;
+}
+
+/// A file tmpRoot()/name holding `text` (written when absent); its path.
+inline fs::path config(const std::string& name, const std::string& text) {
+  const fs::path p = tmpRoot() / name;
+  if (!fs::exists(p)) std::ofstream(p) << text;
+  return p;
+}
+
+/// One small run folder (made once per test program): `command` on a
+/// synthetic world of the given size with the intensity profile.
+inline const fs::path& smallRun(const std::string& command, const std::string& size = "160, \"height\": 120") {
+  static std::map<std::string, fs::path> made;
+  const std::string key = command + size;
+  if (!made.count(key)) {
+    const fs::path world = config("world" + std::to_string(made.size()) + ".json", "{\"width\": " + size + "}");
+    const fs::path intensity =
+        config("intensity.json", R"({"descriptor": "intensity_profile", "options": {}, "source": "test"})");
+    const fs::path out = fresh("run_" + std::to_string(made.size()));
+    const Result r = run(command + " --quiet --synth-config " + world.string() + " --config " + intensity.string() +
+                         (command == "slam" ? " --backend cuf" : "") + " --out " + out.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    made[key] = out;
+  }
+  return made[key];
 }
 
 inline size_t lines(const std::string& s) {
