@@ -105,6 +105,9 @@ std::string textTable(const std::vector<std::vector<std::string>>& rows) {
   return out + "</table>\n";
 }
 
+// A JSON value as text: a string as it is, anything else as JSON.
+std::string text(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
 std::vector<std::string> splitCsvLine(const std::string& line) {
   std::vector<std::string> fields;
   std::istringstream in(line);
@@ -114,8 +117,8 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 }
 
 std::string section(size_t index, const std::string& folder, const std::string& summary, const std::string& body) {
-  return "<section id=\"folder-" + std::to_string(index) + "\">\n<h2><code>" + htmlEscape(folder) + "</code></h2>\n<p>" +
-         summary + "</p>\n" + body + "</section>\n";
+  return "<section id=\"folder-" + std::to_string(index) + "\">\n<h2><code>" + htmlEscape(folder) +
+         "</code></h2>\n<p>" + summary + "</p>\n" + body + "</section>\n";
 }
 
 // A bench or slam folder: what ran, the skipped runs, every plot.
@@ -126,9 +129,8 @@ std::string runSection(size_t index, const std::string& folder, const std::vecto
     const Json& f = r.run.value("folder", Json());
     if (f.is_string()) run_folders.push_back(f.get<std::string>());
     if (r.run.contains("skipped"))
-      skipped += "<li>" + htmlEscape(r.run.value("label", std::string())) + ": " +
-                 htmlEscape(r.run["skipped"].is_string() ? r.run["skipped"].get<std::string>() : r.run["skipped"].dump()) +
-                 "</li>\n";
+      skipped += "<li>" + htmlEscape(text(r.run.value("label", Json("")))) + ": " +
+                 htmlEscape(text(r.run["skipped"])) + "</li>\n";
   }
   const std::string summary = "<code>ratvision " + htmlEscape(runs[0].command) + "</code>, dataset " +
                               htmlEscape(runs[0].dataset) + ", " + std::to_string(runs.size()) +
@@ -141,14 +143,16 @@ std::string runSection(size_t index, const std::string& folder, const std::vecto
 // A tune folder: the sweep (the first line of trials.jsonl), the ranking
 // (ranking.csv, its first rows) and its plots (tune.png when there).
 std::string tuneSection(size_t index, const std::string& folder) {
-  const fs::path log_path = fs::path(folder) / "trials.jsonl", ranking_path = fs::path(folder) / "ranking.csv";
+  const fs::path log_path = fs::path(folder) / "trials.jsonl";
+  const fs::path ranking_path = fs::path(folder) / "ranking.csv";
   std::error_code ec;
-  if (!fs::exists(log_path, ec)) throwInput(folder + ": a tune folder without trials.jsonl (the sweep did not start)");
+  if (!fs::exists(log_path, ec))
+    throwInput(folder + ": a tune folder without trials.jsonl (the sweep did not start)");
   const TrialLog log = readTrialLog(log_path);
   if (!log.sweep.is_object()) throwInput(log_path.string() + ": no sweep on its first line");
   if (!fs::exists(ranking_path, ec)) throwInput(folder + ": no ranking.csv (the sweep did not finish)");
   const Json& s = log.sweep;
-  const auto field = [&](const char* k) { return s.contains(k) ? (s[k].is_string() ? s[k].get<std::string>() : s[k].dump()) : "–"; };
+  const auto field = [&](const char* k) { return s.contains(k) ? text(s[k]) : "–"; };
   std::vector<std::vector<std::string>> sweep = {{"key", "value"},
                                                  {"descriptor", field("descriptor")},
                                                  {"metric", field("metric")},
@@ -237,7 +241,8 @@ std::string buildReport(const std::vector<std::string>& folders) {
       all.insert(all.end(), runs.begin(), runs.end());
       sections += runSection(i + 1, folder, runs);
     }
-    contents += "<li><a href=\"#folder-" + std::to_string(i + 1) + "\"><code>" + htmlEscape(folder) + "</code></a></li>\n";
+    contents += "<li><a href=\"#folder-" + std::to_string(i + 1) + "\"><code>" + htmlEscape(folder) +
+                "</code></a></li>\n";
   }
   std::string table = "<h2>Comparison</h2>\n";
   table += all.empty() ? "<p>No bench or slam runs, so no comparison table.</p>\n" : formatHtml(buildTable(all, {}));

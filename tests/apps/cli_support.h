@@ -64,6 +64,22 @@ inline const fs::path& smallRun(const std::string& command, const std::string& s
   return made[key];
 }
 
+/// Two broken copies of a run folder: `cut`, whose results.json is cut in
+/// half, and `unfinished`, which has none.
+struct BrokenRuns {
+  fs::path cut;         // results.json cut short
+  fs::path unfinished;  // no results.json
+};
+inline BrokenRuns brokenCopies(const fs::path& run, const std::string& prefix) {
+  const BrokenRuns b{fresh(prefix + "cut_run"), fresh(prefix + "unfinished_run")};
+  fs::copy(run, b.cut, fs::copy_options::recursive);
+  fs::copy(run, b.unfinished, fs::copy_options::recursive);
+  const std::string text = slurp(run / "results.json");
+  std::ofstream(b.cut / "results.json", std::ios::trunc) << text.substr(0, text.size() / 2);
+  fs::remove(b.unfinished / "results.json");
+  return b;
+}
+
 inline size_t lines(const std::string& s) {
   size_t n = 0;
   for (char c : s) n += c == '\n';

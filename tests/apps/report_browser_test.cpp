@@ -32,7 +32,7 @@ constexpr int kSecondsPerBrowserRun = 120;  // a hung browser fails the test ins
 std::string chromium(const std::string& profile) {
   return "timeout " + std::to_string(kSecondsPerBrowserRun) +
          " chromium --headless --disable-gpu --no-sandbox --no-first-run --disable-extensions"
-         " --allow-file-access-from-files --enable-logging=stderr --v=0 --user-data-dir=" +
+         " --disable-dev-shm-usage --allow-file-access-from-files --enable-logging=stderr --v=0 --user-data-dir=" +
          (tmpRoot() / profile).string();
 }
 

@@ -65,6 +65,32 @@ TEST(ReportCli, BenchAndSlamFoldersMakeOnePageWithTheTableAndEveryPlot) {
   EXPECT_EQ(slurp(quiet), html);
 }
 
+TEST(ReportCli, ATuneFolderHasItsSweepAndRankingAndNoRowInTheTable) {
+  const fs::path bench = smallRun("bench");
+  const fs::path tune = fresh("report_tune");
+  const fs::path space = config("space.json", R"({"vt_match_threshold": [0.05, 0.1]})");
+  const fs::path world = config("world0.json", "{\"width\": 160, \"height\": 120}");
+  const Result t = run("tune --quiet --synth-config " + world.string() + " --space " + space.string() +
+                       " --out " + tune.string());
+  ASSERT_EQ(t.status, 0) << t.err;
+  const fs::path file = fresh("tune_report.html");
+  const Result r = run("report --quiet --out " + file.string() + " " + tune.string() + " " + bench.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = slurp(file);
+  EXPECT_TRUE(has(html, "<p><code>ratvision tune</code>, 2 trials</p>"));
+  EXPECT_TRUE(has(html, "<tr><td>space: vt_match_threshold</td><td>[0.05,0.1]</td></tr>"));
+  EXPECT_TRUE(has(html, "<tr><th>rank</th><th>trial</th><th>vt_match_threshold</th><th>auc</th>"));
+  // The ranking's rows as ranking.csv has them.
+  const std::vector<std::vector<std::string>> ranking = csvRows(tune / "ranking.csv");
+  ASSERT_EQ(ranking.size(), 2u);
+  EXPECT_TRUE(has(html, "<tr><td>1</td><td>" + ranking[0][1] + "</td><td>" + ranking[0][2] + "</td>"));
+  // The comparison table has the one bench run only.
+  const size_t table = html.find("<h2>Comparison</h2>"), end = html.find("</table>", table);
+  const std::string rows = html.substr(table, end - table);
+  EXPECT_EQ(lines(rows), 6u) << rows;  // heading, <table>, header, <tbody>, one row, </tbody>
+  EXPECT_TRUE(has(rows, "<tr><td>intensity</td>"));
+}
+
 TEST(ReportCli, OutIsKeptWithoutForceAndAFolderIsRefused) {
   const fs::path bench = smallRun("bench");
   const fs::path file = fresh("kept.html");
@@ -89,12 +115,7 @@ TEST(ReportCli, BadInputIsOneLineNamingTheFolderAndLeavesNothing) {
   const fs::path synth = fresh("report_synth");
   ASSERT_EQ(run("synth --quiet --out " + synth.string() + " --config " + config("world0.json", "").string()).status,
             0);
-  const fs::path cut = fresh("report_cut"), unfinished = fresh("report_unfinished");
-  fs::copy(bench, cut, fs::copy_options::recursive);
-  fs::copy(bench, unfinished, fs::copy_options::recursive);
-  const std::string text = slurp(bench / "results.json");
-  std::ofstream(cut / "results.json", std::ios::trunc) << text.substr(0, text.size() / 2);
-  fs::remove(unfinished / "results.json");
+  const auto [cut, unfinished] = brokenCopies(bench, "report_");
   struct Case {
     std::string args;
     int status;

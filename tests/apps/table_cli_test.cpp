@@ -102,12 +102,7 @@ TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
   const fs::path synth = fresh("synth_folder");
   ASSERT_EQ(run("synth --quiet --out " + synth.string() + " --config " + config("world0.json", "").string()).status, 0);
   // A run folder whose results.json was cut short, and one without it.
-  const fs::path cut = fresh("cut_run"), unfinished = fresh("unfinished_run");
-  fs::copy(bench, cut, fs::copy_options::recursive);
-  fs::copy(bench, unfinished, fs::copy_options::recursive);
-  const std::string text = slurp(bench / "results.json");
-  std::ofstream(cut / "results.json", std::ios::trunc) << text.substr(0, text.size() / 2);
-  fs::remove(unfinished / "results.json");
+  const auto [cut, unfinished] = brokenCopies(bench, "");
   struct Case {
     std::string args;
     int status;
