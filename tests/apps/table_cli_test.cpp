@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -18,30 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using namespace ratvision::testing;
-
-fs::path config(const std::string& name, const std::string& text) {
-  const fs::path p = tmpRoot() / name;
-  if (!fs::exists(p)) std::ofstream(p) << text;
-  return p;
-}
-
-// One small run folder (made once per test program): `command` on a
-// synthetic world of the given size with the intensity profile.
-const fs::path& smallRun(const std::string& command, const std::string& size = "160, \"height\": 120") {
-  static std::map<std::string, fs::path> made;
-  const std::string key = command + size;
-  if (!made.count(key)) {
-    const fs::path world = config("world" + std::to_string(made.size()) + ".json", "{\"width\": " + size + "}");
-    const fs::path intensity =
-        config("intensity.json", R"({"descriptor": "intensity_profile", "options": {}, "source": "test"})");
-    const fs::path out = fresh("run_" + std::to_string(made.size()));
-    const Result r = run(command + " --quiet --synth-config " + world.string() + " --config " + intensity.string() +
-                         (command == "slam" ? " --backend cuf" : "") + " --out " + out.string());
-    EXPECT_EQ(r.status, 0) << r.err;
-    made[key] = out;
-  }
-  return made[key];
-}
 
 Json results(const fs::path& folder) { return Json::parse(slurp(folder / "results.json")); }
 
@@ -128,12 +103,7 @@ TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
   const fs::path synth = fresh("synth_folder");
   ASSERT_EQ(run("synth --quiet --out " + synth.string() + " --config " + config("world0.json", "").string()).status, 0);
   // A run folder whose results.json was cut short, and one without it.
-  const fs::path cut = fresh("cut_run"), unfinished = fresh("unfinished_run");
-  fs::copy(bench, cut, fs::copy_options::recursive);
-  fs::copy(bench, unfinished, fs::copy_options::recursive);
-  const std::string text = slurp(bench / "results.json");
-  std::ofstream(cut / "results.json", std::ios::trunc) << text.substr(0, text.size() / 2);
-  fs::remove(unfinished / "results.json");
+  const auto [cut, unfinished] = brokenCopies(bench, "");
   struct Case {
     std::string args;
     int status;
