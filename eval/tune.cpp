@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <numeric>
 #include <random>
@@ -11,6 +13,14 @@
 
 namespace ratvision::eval {
 namespace {
+
+// A computed range value at 12 significant digits: 0.02 + 5 * 0.02 is 0.12,
+// not 0.12000000000000001, in the log, the ranking and best.json.
+double tidy(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return std::strtod(buf, nullptr);
+}
 
 constexpr size_t kMaxGrid = 10'000'000;
 
@@ -61,7 +71,7 @@ std::vector<Json> rangeValues(const Json& range, const Json& like, const std::st
     const auto n = static_cast<size_t>(c);
     for (size_t i = 0; i < n; ++i) {
       const double v = n == 1 ? lo : std::exp(std::log(lo) + (std::log(hi) - std::log(lo)) * static_cast<double>(i) / static_cast<double>(n - 1));
-      out.push_back(asOptionValue(i + 1 == n ? hi : v, like, where));
+      out.push_back(asOptionValue(i + 1 == n ? hi : tidy(v), like, where));
     }
   } else {
     if (range.contains("count")) throwConfig(where + ": 'count' goes with \"log\": true; use 'step'");
@@ -72,7 +82,7 @@ std::vector<Json> rangeValues(const Json& range, const Json& like, const std::st
     if (n > static_cast<double>(kMaxGrid)) throwConfig(where + ": more than 10 million values");
     for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
       const double v = lo + static_cast<double>(i) * step;
-      out.push_back(asOptionValue(std::abs(v - hi) <= 1e-9 * step ? hi : v, like, where));  // 0.1 + 2 * 0.1 is 0.3
+      out.push_back(asOptionValue(std::abs(v - hi) <= 1e-9 * step ? hi : tidy(v), like, where));  // 0.1 + 2 * 0.1 is 0.3
     }
   }
   // Integer rounding of a log range can repeat a value: keep the first.
