@@ -239,6 +239,12 @@ TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find((dir / "trials.jsonl").string() + ": the trials of another sweep"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir / "trials.jsonl"), log);
+  // So is one of the same space on other data (here: other frames of the world).
+  const Result d = tune(dir, "--frames 0:600");
+  EXPECT_EQ(d.status, 4) << d.err;
+  EXPECT_EQ(lines(d.err), 1u) << d.err;
+  EXPECT_NE(d.err.find((dir / "trials.jsonl").string() + ": the trials of another sweep"), std::string::npos) << d.err;
+  EXPECT_EQ(slurp(dir / "trials.jsonl"), log);
   // Merging folders of two sweeps is refused, nothing made.
   const fs::path second = fresh("tune_other2"), merged = fresh("tune_merge_bad");
   ASSERT_EQ(run("tune --quiet " + world() + " --space " + other.string() + " --out " + second.string()).status, 0);
