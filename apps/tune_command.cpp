@@ -92,14 +92,14 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all, const s
   const std::string metric = all.sweep["metric"].get<std::string>();
   const std::string mode = all.sweep["mode"].get<std::string>();
   const std::vector<Json> ranking = ranked(all.trials, metric);
-  std::vector<std::string> keys;
-  for (const auto& [k, unused] : all.sweep["space"].items()) keys.push_back(k);
+  std::vector<eval::SearchDimension> dims;
+  for (const auto& [k, v] : all.sweep["space"].items()) dims.push_back({k, v.get<std::vector<Json>>()});
   const std::vector<std::string> metric_cols = mode == "retrieval"
                                                    ? std::vector<std::string>{"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"}
                                                    : std::vector<std::string>{"f1", "precision", "recall", "tp", "fp", "fn"};
   const std::string held_col = "held_out_" + metric;
   std::string csv = "rank,trial", md = "| rank | trial |", rule = "|---|---|";
-  for (const auto& k : keys) csv += "," + k, md += " " + k + " |", rule += "---|";
+  for (const auto& d : dims) csv += "," + d.key, md += " " + d.key + " |", rule += "---|";
   for (const auto& m : metric_cols) {
     csv += "," + m, md += " " + m + " |", rule += "---|";
     if (m == metric && !held_out.empty()) csv += "," + held_col, md += " " + held_col + " |", rule += "---|";
@@ -110,7 +110,7 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all, const s
     const Json& t = ranking[r];
     std::string c = std::to_string(r + 1) + "," + std::to_string(t["trial"].get<size_t>());
     std::string m = "| " + std::to_string(r + 1) + " | " + std::to_string(t["trial"].get<size_t>()) + " |";
-    for (const auto& k : keys) c += "," + cellText(t["params"][k]), m += " " + cellText(t["params"][k]) + " |";
+    for (const auto& d : dims) c += "," + cellText(t["params"][d.key]), m += " " + cellText(t["params"][d.key]) + " |";
     for (const auto& k : metric_cols) {
       c += "," + cellText(t["metrics"][k]), m += " " + cellText(t["metrics"][k]) + " |";
       if (k != metric || held_out.empty()) continue;
@@ -131,8 +131,6 @@ std::string writeRanking(const fs::path& dir, const eval::TrialLog& all, const s
                        {"source", "ratvision tune: trial " + std::to_string(ranking[0]["trial"].get<size_t>()) +
                                       " of " + dir.string() + ", best " + metric}};
     writeFileAtomic(dir / "best.json", best.dump(2) + "\n");
-    std::vector<eval::SearchDimension> dims;
-    for (const auto& [k, v] : all.sweep["space"].items()) dims.push_back({k, v.get<std::vector<Json>>()});
     eval::writePng(eval::renderTunePlot(dims, all.trials, metric), dir / "tune.png");
   }
   return md;
