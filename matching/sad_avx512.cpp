@@ -1,15 +1,21 @@
 // Compiled with -mavx512f -mavx512bw; called only after cpuSupports(kAvx512).
 // Like the AVX2 kernel it uses no inline code from headers other than the
-// intrinsics. The tail of a run is read with a masked load, so nothing past
-// the run is touched.
+// intrinsics (the plan comes in as plain pointers).
 //
-// Offsets go in groups of four that share each query load. A group's four
-// sums are reduced together in vector registers and turned into keys
-// (sum << 16 | offset), so the lowest key is the lowest sum with ties to the
-// lowest offset, and one vector minimum per group replaces a horizontal sum
-// and a scalar comparison per offset. The last group repeats the last
-// offset where fewer than four are left; a repeated offset gives the same
-// key, so it changes nothing.
+// The kernel follows a SadChunkPlan: each 64-byte chunk of a template block
+// is loaded once per group of four offsets and compared with the query as
+// each of the four offsets sees it, so every load is shared by four SADs and
+// none crosses more than one cache line. Where a run covers only part of a
+// chunk, the chunk's other bytes are zeroed (the plan's query is zero there
+// too), so they add nothing. Chunks past the span are read with a masked
+// load, so nothing outside the span is touched.
+//
+// Four templates go through together, so that each query chunk loaded also
+// serves four templates, and the four after the next four are prefetched
+// meanwhile. A
+// group's four sums are reduced in vector registers to keys (sum << 16 |
+// offset): the lowest key is the lowest sum with ties to the lowest offset,
+// and a repeated last offset gives the same key, so it changes nothing.
 #include <immintrin.h>
 
 #include "matching/sad_kernels.h"
@@ -46,48 +52,88 @@ inline uint64_t laneMin(__m512i v) {
   return static_cast<uint64_t>(_mm_cvtsi128_si64(_mm512_maskz_extracti32x4_epi32(0xf, v, 0)));
 }
 
+constexpr int kTile = 4;  // templates compared together
+
+// Templates t, t + stride, ... (N of them) into best_sum[0, N), best_offset[0, N).
+template <int N>
+void scanTile(const SadBatch& b, const SadChunkPlanView& plan, const uint8_t* t, uint32_t* best_sum,
+              int32_t* best_offset) {
+  const __m512i last = _mm512_set1_epi64(b.num_offsets - 1);
+  const __m512i lane_offsets = groupLaneOffsets();
+  const __m512i* query_chunks = reinterpret_cast<const __m512i*>(plan.query_chunks);
+  __m512i best[N];
+#pragma GCC unroll 4
+  for (int n = 0; n < N; ++n) best[n] = _mm512_set1_epi64(-1);
+  for (size_t gi = 0; gi < plan.num_groups; ++gi) {
+    const SadChunkGroup& g = plan.groups[gi];
+    // Indexed by 4 * chunk + offset within the group.
+    const __m512i* q = query_chunks + g.first_entry - 4 * static_cast<size_t>(g.first_chunk);
+    const uint64_t* m = plan.masks + g.first_entry - 4 * static_cast<size_t>(g.first_chunk);
+    __m512i a[N][4];
+#pragma GCC unroll 4
+    for (int n = 0; n < N; ++n)
+#pragma GCC unroll 4
+      for (int j = 0; j < 4; ++j) a[n][j] = _mm512_setzero_si512();
+    const auto masked = [&](int k) {
+      const size_t at = 64 * static_cast<size_t>(k);
+      __m512i v[N];
+#pragma GCC unroll 4
+      for (int n = 0; n < N; ++n) v[n] = _mm512_maskz_loadu_epi8(plan.span_masks[k], t + n * b.stride + at);
+#pragma GCC unroll 4
+      for (int j = 0; j < 4; ++j) {
+        const __m512i qj = _mm512_load_si512(q + 4 * k + j);
+        const __mmask64 mj = m[4 * k + j];
+#pragma GCC unroll 4
+        for (int n = 0; n < N; ++n) a[n][j] = add(a[n][j], _mm512_sad_epu8(qj, _mm512_maskz_mov_epi8(mj, v[n])));
+      }
+    };
+    for (int k = g.first_chunk; k < g.first_whole; ++k) masked(k);
+    for (int k = g.first_whole; k < g.end_whole; ++k) {
+      const size_t at = 64 * static_cast<size_t>(k);
+      __m512i v[N];
+#pragma GCC unroll 4
+      for (int n = 0; n < N; ++n) v[n] = _mm512_loadu_si512(t + n * b.stride + at);
+#pragma GCC unroll 4
+      for (int j = 0; j < 4; ++j) {
+        const __m512i qj = _mm512_load_si512(q + 4 * k + j);
+#pragma GCC unroll 4
+        for (int n = 0; n < N; ++n) a[n][j] = add(a[n][j], _mm512_sad_epu8(qj, v[n]));
+      }
+    }
+    for (int k = g.end_whole; k < g.end_chunk; ++k) masked(k);
+    const __m512i offset = minU64(add(_mm512_set1_epi64(g.first_offset), lane_offsets), last);
+#pragma GCC unroll 4
+    for (int n = 0; n < N; ++n) {
+      const __m512i sums = groupTotals(a[n][0], a[n][1], a[n][2], a[n][3]);
+      best[n] = minU64(best[n], _mm512_or_si512(_mm512_maskz_slli_epi64(kAll, sums, kOffsetKeyBits), offset));
+    }
+  }
+#pragma GCC unroll 4
+  for (int n = 0; n < N; ++n) {
+    const uint64_t key = laneMin(best[n]);
+    best_sum[n] = static_cast<uint32_t>(key >> kOffsetKeyBits);
+    best_offset[n] = static_cast<int32_t>(key & ((uint64_t{1} << kOffsetKeyBits) - 1));
+  }
+}
+
 }  // namespace
 
-void sadBestAvx512(const SadBatch& b, size_t count, uint32_t* best_sum, int32_t* best_offset) {
-  const int full = b.length / 64;
-  const int tail = b.length % 64;
-  const __mmask64 mask = tail ? (~0ULL >> (64 - tail)) : 0;
-  const __m512i q_tail = _mm512_maskz_loadu_epi8(mask, b.query + 64 * full);
-  const int last_o = b.num_offsets - 1;
-  const __m512i last = _mm512_set1_epi64(last_o);
-  const __m512i lane_offsets = groupLaneOffsets();
-  const auto at = [&](const uint8_t* t, int o) { return t + static_cast<size_t>(o < last_o ? o : last_o) * b.offset_bytes; };
-  for (size_t e = 0; e < count; ++e) {
-    const uint8_t* t = b.templates + e * b.stride;
-    __m512i best = _mm512_set1_epi64(-1);
-    for (int o = 0; o < b.num_offsets; o += 4) {
-      const uint8_t* p0 = at(t, o);
-      const uint8_t* p1 = at(t, o + 1);
-      const uint8_t* p2 = at(t, o + 2);
-      const uint8_t* p3 = at(t, o + 3);
-      __m512i a0 = _mm512_setzero_si512(), a1 = a0, a2 = a0, a3 = a0;
-      for (int c = 0; c < 64 * full; c += 64) {
-        const __m512i q = _mm512_loadu_si512(b.query + c);
-        a0 = add(a0, _mm512_sad_epu8(q, _mm512_loadu_si512(p0 + c)));
-        a1 = add(a1, _mm512_sad_epu8(q, _mm512_loadu_si512(p1 + c)));
-        a2 = add(a2, _mm512_sad_epu8(q, _mm512_loadu_si512(p2 + c)));
-        a3 = add(a3, _mm512_sad_epu8(q, _mm512_loadu_si512(p3 + c)));
+void sadBestAvx512(const SadBatch& b, const SadChunkPlanView& plan, size_t count, uint32_t* best_sum,
+                   int32_t* best_offset) {
+  // The bytes each template's runs read.
+  const size_t span = static_cast<size_t>(b.num_offsets - 1) * b.offset_bytes + static_cast<size_t>(b.length);
+  size_t e = 0;
+  for (; e + kTile <= count; e += kTile) {
+    if (e + 3 * kTile <= count) {  // the tile after next, while this one is compared
+      for (int n = 0; n < kTile; ++n) {
+        const char* next = reinterpret_cast<const char*>(b.templates + (e + 2 * kTile + n) * b.stride);
+        for (size_t i = 0; i < span; i += 64) _mm_prefetch(next + i, _MM_HINT_T0);
+        _mm_prefetch(next + span - 1, _MM_HINT_T0);  // the last line, when the block starts mid-line
       }
-      if (tail) {
-        const int c = 64 * full;
-        a0 = add(a0, _mm512_sad_epu8(q_tail, _mm512_maskz_loadu_epi8(mask, p0 + c)));
-        a1 = add(a1, _mm512_sad_epu8(q_tail, _mm512_maskz_loadu_epi8(mask, p1 + c)));
-        a2 = add(a2, _mm512_sad_epu8(q_tail, _mm512_maskz_loadu_epi8(mask, p2 + c)));
-        a3 = add(a3, _mm512_sad_epu8(q_tail, _mm512_maskz_loadu_epi8(mask, p3 + c)));
-      }
-      const __m512i offset = minU64(add(_mm512_set1_epi64(o), lane_offsets), last);
-      const __m512i keys = _mm512_or_si512(_mm512_maskz_slli_epi64(kAll, groupTotals(a0, a1, a2, a3), kOffsetKeyBits), offset);
-      best = minU64(best, keys);
     }
-    const uint64_t key = laneMin(best);
-    best_sum[e] = static_cast<uint32_t>(key >> kOffsetKeyBits);
-    best_offset[e] = static_cast<int32_t>(key & ((uint64_t{1} << kOffsetKeyBits) - 1));
+    scanTile<kTile>(b, plan, b.templates + e * b.stride, best_sum + e, best_offset + e);
   }
+  for (; e < count; ++e) scanTile<1>(b, plan, b.templates + e * b.stride, best_sum + e, best_offset + e);
 }
 
 }  // namespace ratvision::matching

@@ -30,7 +30,8 @@ constexpr int kMaxSadOffsets = 1 << kOffsetKeyBits;
 /// The implementations of one contract: for templates [0, count), the lowest
 /// SAD over offsets (ties: lowest offset) into best_sum, and its offset index
 /// into best_offset. `kPortable` is plain C++; the AVX2 kernel reads up to 31
-/// bytes past each compared run, so buffers carry 32 bytes of padding.
+/// bytes past each compared run, so buffers carry 32 bytes of padding; the
+/// AVX-512 kernel reads nothing outside the span of a template's runs.
 enum class SadKernel {
   kPortable,  // any CPU
   kAvx2,      // x86-64 with AVX2
@@ -49,9 +50,41 @@ SadKernel fastestSadKernel();
 void sadBest(SadKernel kernel, const SadBatch& batch, size_t count, uint32_t* best_sum,
              int32_t* best_offset);
 
+/// How the AVX-512 kernel reads a batch, built from it in portable code.
+/// The kernel loads each 64-byte chunk of a template block once (chunk k is
+/// bytes [64k, 64k + 64) of the span the offsets read) and compares it with
+/// the query as each offset sees that chunk: the query's bytes shifted to
+/// their place, zero outside the run, with a mask of the run's bytes. The
+/// offsets go in groups of four (the last repeated where fewer are left).
+struct SadChunkGroup {
+  int first_offset = 0;
+  int first_chunk = 0, end_chunk = 0;        // chunks [first, end) meet the group's runs
+  int first_whole = 0, end_whole = 0;        // chunks every offset of the group compares whole
+  size_t first_entry = 0;                    // entry of (first_chunk, offset 0); then 4 per chunk
+};
+struct SadChunkPlanView {  // plain pointers, so that the kernel needs no inline library code
+  const SadChunkGroup* groups = nullptr;
+  size_t num_groups = 0;
+  const uint8_t* query_chunks = nullptr;   // 64 bytes per entry, 64-byte aligned
+  const uint64_t* masks = nullptr;         // per entry: the bytes of the chunk inside the offset's run
+  const uint64_t* span_masks = nullptr;    // per chunk: its bytes inside the span (the rest is not read)
+};
+class SadChunkPlan {
+ public:
+  explicit SadChunkPlan(const SadBatch& batch);
+  SadChunkPlanView view() const;
+
+ private:
+  std::vector<SadChunkGroup> groups_;
+  std::vector<uint8_t> query_chunks_;  // with room to align the first entry to 64 bytes
+  size_t align_ = 0;
+  std::vector<uint64_t> masks_, span_masks_;
+};
+
 // The kernels themselves (call through sadBest, which checks the CPU).
 void sadBestPortable(const SadBatch& batch, size_t count, uint32_t* best_sum, int32_t* best_offset);
 void sadBestAvx2(const SadBatch& batch, size_t count, uint32_t* best_sum, int32_t* best_offset);
-void sadBestAvx512(const SadBatch& batch, size_t count, uint32_t* best_sum, int32_t* best_offset);
+void sadBestAvx512(const SadBatch& batch, const SadChunkPlanView& plan, size_t count, uint32_t* best_sum,
+                   int32_t* best_offset);
 
 }  // namespace ratvision::matching

@@ -16,7 +16,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // rounding of the double sums and of the bound itself, which is smaller by
 // many orders of magnitude.
 constexpr double kBoundSlack = 0.01;
-constexpr uint32_t kScanChunk = 512;  // templates per kernel call with full overlap
+constexpr uint32_t kScanChunk = 4096;  // templates per kernel call
 
 // The exact sums of |cur - tpl| over the central X - 2s columns, row by row,
 // at W neighbouring offsets of step 1 (tpl points at the first), into out.
@@ -128,6 +128,7 @@ uint32_t TemplateStore::add(const descriptors::DenseDescriptor& d) {
   double residual = 0;
   const std::vector<uint8_t> block = quantise(d.values, false, &residual);
   residuals_.push_back(residual);
+  max_residual_ = std::max(max_residual_, residual);
   bytes_.resize(bytes_.size() - kPadding);
   const int reps = cmp_.panoramic ? 2 : 1;
   for (int r = 0; r < reps; ++r) bytes_.insert(bytes_.end(), block.begin(), block.end());
@@ -221,6 +222,15 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
   std::vector<int> best_cells(kScanChunk);
   std::vector<int32_t> best_offset(kScanChunk);
   const size_t rows = static_cast<size_t>(rows_);
+  // A sum above `sum_cutoff` gives every template a lower bound above the
+  // cutoff (its margin is at most the largest), with two byte units to
+  // spare for rounding; it only saves computing the bound. Full overlap
+  // compares sums of different lengths, so there it is never used.
+  const double max_margin = q.residual + max_residual_ + kBoundSlack;
+  double sum_cutoff = kInf;
+  const auto updateSumCutoff = [&] {
+    if (!cmp_.full_overlap) sum_cutoff = std::floor(cutoff * quant_scale_ + compared_cells_ * max_margin) + 2;
+  };
   for (uint32_t begin = 0; begin < end; begin += kScanChunk) {
     const uint32_t count = std::min(kScanChunk, end - begin);
     SadBatch b;
@@ -257,12 +267,13 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
     for (uint32_t i = 0; i < count; ++i) {
       const uint32_t id = begin + i;
       if (skip && skip(id)) continue;
+      ++scanned;
+      if (best_sum[i] > sum_cutoff) continue;
       const double cells = cmp_.full_overlap ? 1.0 : best_cells[i];
       const double mean_bytes = static_cast<double>(best_sum[i]) / best_cells[i];
       const double margin = q.residual + residuals_[id] + kBoundSlack;
       const Bound bound{id, cells * (mean_bytes - margin) / quant_scale_, cells * (mean_bytes + margin) / quant_scale_,
                         cells * mean_bytes / quant_scale_, best_offset[i]};
-      ++scanned;
       if (keep > 0) {
         if (bound.lo > cutoff) continue;
         if (lowest_hi.size() < keep || bound.hi < lowest_hi.front()) {
@@ -272,7 +283,10 @@ void TemplateStore::scan(const PreparedQuery& q, uint32_t end, const std::functi
           }
           lowest_hi.push_back(bound.hi);
           std::push_heap(lowest_hi.begin(), lowest_hi.end());
-          if (lowest_hi.size() == keep) cutoff = lowest_hi.front();
+          if (lowest_hi.size() == keep) {
+            cutoff = lowest_hi.front();
+            updateSumCutoff();
+          }
         }
       }
       out.push_back(bound);

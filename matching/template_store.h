@@ -124,6 +124,7 @@ class TemplateStore : public Store {
   std::vector<double> values_;  // all templates, row-major, back to back
   std::vector<uint8_t> bytes_;  // all templates, 8-bit, column-major (+32 padding)
   std::vector<double> residuals_;  // per template, byte units per compared cell
+  double max_residual_ = 0.0;      // the largest of residuals_
   std::vector<double> means_;
   // Const queries may run on several threads; copies of the store copy the counts.
   struct Counter {

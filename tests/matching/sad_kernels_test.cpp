@@ -5,6 +5,9 @@
 
 #include <random>
 #include <stdexcept>
+
+#include <sys/mman.h>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
@@ -166,6 +169,117 @@ TEST(SadKernels, HandComputed) {
     EXPECT_EQ(off[1], 0) << name;
   }
 }
+
+TEST(SadKernels, AgreeWithAPlainLoopAtAnySpacingAlignmentAndCount) {
+  // Offsets 1 to 130 bytes apart (within a 64-byte chunk, a chunk apart and
+  // more), blocks starting anywhere in a cache line, and counts that leave
+  // 0 to 3 templates after the AVX-512 kernel's groups of four.
+  std::mt19937 rng(21);
+  const int spacings[] = {1, 7, 10, 63, 64, 65, 130};
+  for (int trial = 0; trial < 400; ++trial) {
+    const int offset_bytes = spacings[rng() % 7];
+    const int offsets = 1 + static_cast<int>(rng() % 14);
+    const int length = 1 + static_cast<int>(rng() % 300);
+    const size_t span = static_cast<size_t>(offsets - 1) * offset_bytes + length;
+    const size_t stride = span + rng() % 70;
+    const size_t count = 1 + rng() % 13;
+    const size_t shift = rng() % 64;  // where the first block starts
+    std::vector<uint8_t> buffer(shift + stride * count + 32), query(static_cast<size_t>(length) + 32);
+    const int levels = trial % 4 == 0 ? 3 : 256;  // few levels: many ties
+    for (auto& b : buffer) b = static_cast<uint8_t>(rng() % levels);
+    for (auto& b : query) b = static_cast<uint8_t>(rng() % levels);
+    const std::vector<uint8_t> templates(buffer.begin() + static_cast<long>(shift), buffer.end());
+    std::vector<uint32_t> want_sums;
+    std::vector<int32_t> want_offsets;
+    referenceBest(query, templates, stride, offsets, offset_bytes, length, count, want_sums, want_offsets);
+    SadBatch batch{query.data(), buffer.data() + shift, stride, offsets, offset_bytes, length};
+    for (auto [name, kernel] : kernels()) {
+      std::vector<uint32_t> s(count);
+      std::vector<int32_t> o(count);
+      kernel(batch, count, s.data(), o.data());
+      const std::string where = name + " spacing " + std::to_string(offset_bytes) + " offsets " +
+                                std::to_string(offsets) + " length " + std::to_string(length) + " count " +
+                                std::to_string(count);
+      EXPECT_EQ(s, want_sums) << where;
+      EXPECT_EQ(o, want_offsets) << where;
+    }
+  }
+}
+
+TEST(SadKernels, Avx512PlanSplitsTheStLuciaBlockIntoChunks) {
+  // 11 offsets 10 bytes apart over 500 bytes: groups (0-3), (4-7), (8-10 and
+  // 10 again). Group 0 reads bytes [0, 530): chunks 0-8, whole for every
+  // offset in [30, 500), i.e. chunks 1-6. Group 1: [40, 570), whole in
+  // [70, 540): chunks 2-7. Group 2: [80, 600), whole in [100, 580): 2-8.
+  const std::vector<uint8_t> query(500 + 32, 1);
+  const SadBatch b{query.data(), query.data(), 600, 11, 10, 500};
+  const SadChunkPlan plan(b);
+  const SadChunkPlanView v = plan.view();
+  ASSERT_EQ(v.num_groups, 3u);
+  const int want[3][5] = {{0, 0, 9, 1, 7}, {4, 0, 9, 2, 8}, {8, 1, 10, 2, 9}};
+  for (int g = 0; g < 3; ++g) {
+    EXPECT_EQ(v.groups[g].first_offset, want[g][0]) << g;
+    EXPECT_EQ(v.groups[g].first_chunk, want[g][1]) << g;
+    EXPECT_EQ(v.groups[g].end_chunk, want[g][2]) << g;
+    EXPECT_EQ(v.groups[g].first_whole, want[g][3]) << g;
+    EXPECT_EQ(v.groups[g].end_whole, want[g][4]) << g;
+  }
+  // Group 0, chunk 7 ([448, 512)): offset 0's run ends at 500, so its mask
+  // has the low 52 bits; offset 3's run covers the chunk.
+  const size_t entry = v.groups[0].first_entry + 4 * 7;
+  EXPECT_EQ(v.masks[entry], (uint64_t{1} << 52) - 1);
+  EXPECT_EQ(v.masks[entry + 3], ~uint64_t{0});
+  // Group 0, chunk 0: offset 1's run starts at byte 10.
+  EXPECT_EQ(v.masks[v.groups[0].first_entry + 1], ~uint64_t{0} << 10);
+  // The span is 600 bytes: the last chunk holds 24 of them.
+  EXPECT_EQ(v.span_masks[9], (uint64_t{1} << 24) - 1);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.query_chunks) % 64, 0u);
+}
+
+#ifdef __linux__
+TEST(SadKernels, PortableAndAvx512ReadNothingOutsideTheRuns) {
+  // The last template's span and the query's run end where an unreadable
+  // page begins, and the first template starts where one ends: a read
+  // outside them crashes the test. (The AVX2 kernel reads up to 31 bytes
+  // past a run, so it is left out.)
+  const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+  const size_t map_bytes = 5 * page;
+  void* m = mmap(nullptr, map_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(m, MAP_FAILED);
+  uint8_t* base = static_cast<uint8_t*>(m);
+  // Pages: guard, templates, guard, query, guard.
+  ASSERT_EQ(mprotect(base, page, PROT_NONE), 0);
+  ASSERT_EQ(mprotect(base + 2 * page, page, PROT_NONE), 0);
+  ASSERT_EQ(mprotect(base + 4 * page, page, PROT_NONE), 0);
+  std::mt19937 rng(5);
+  for (uint8_t* p = base + page; p < base + 2 * page; ++p) *p = static_cast<uint8_t>(rng());
+  for (uint8_t* p = base + 3 * page; p < base + 4 * page; ++p) *p = static_cast<uint8_t>(rng());
+  struct Case {
+    int offsets, offset_bytes, length;
+  };
+  for (const Case c : {Case{11, 10, 156}, Case{11, 10, 200}, Case{5, 64, 100}, Case{3, 1, 61}}) {
+    const size_t span = static_cast<size_t>(c.offsets - 1) * c.offset_bytes + c.length;
+    const size_t count = page / span;
+    const uint8_t* templates = base + 2 * page - count * span;
+    const uint8_t* query = base + 4 * page - c.length;
+    const std::vector<uint8_t> q(query, query + c.length);
+    const std::vector<uint8_t> t(templates, templates + count * span);
+    std::vector<uint32_t> want_sums;
+    std::vector<int32_t> want_offsets;
+    referenceBest(q, t, span, c.offsets, c.offset_bytes, c.length, count, want_sums, want_offsets);
+    const SadBatch b{query, templates, span, c.offsets, c.offset_bytes, c.length};
+    for (SadKernel k : {SadKernel::kPortable, SadKernel::kAvx512}) {
+      if (!cpuSupports(k)) continue;
+      std::vector<uint32_t> s(count);
+      std::vector<int32_t> o(count);
+      sadBest(k, b, count, s.data(), o.data());
+      EXPECT_EQ(s, want_sums) << toString(k) << " length " << c.length;
+      EXPECT_EQ(o, want_offsets) << toString(k) << " length " << c.length;
+    }
+  }
+  munmap(m, map_bytes);
+}
+#endif
 
 }  // namespace
 }  // namespace ratvision::matching
