@@ -127,6 +127,30 @@ TEST(FastPath, TopKEqualsTheExactPathWithEveryKernel) {
   }
 }
 
+// The 8-bit sums can rank two templates the wrong way round when their
+// cells round far: in byte units the query is 10.45 everywhere (byte 10),
+// A is 9 (byte 9, exact error 1.45 per cell), B is 11.55 (byte 12, exact
+// error 1.10). A's 8-bit sum (40) is lower than B's (80), but B is nearer.
+// A scanned first sets the cutoff at A's upper bound (1.46 per cell); B's
+// lower bound (2 - 0.91) lies below it, so B must be re-scored although its
+// sum is far above what the query's rounding alone would allow.
+TEST(FastPath, ATemplateThatRoundsFarStillWinsWhenItIsNearer) {
+  const ShiftedSad c = sad(0, 1, false);
+  const auto cells = [](double byte) { return DenseDescriptor{1, 40, std::vector<double>(40, byte / 255)}; };
+  for (SadKernel kernel : supportedSadKernels()) {
+    TemplateStore fast(1, 40, c, StorePath::kFast, kernel);
+    fast.add(cells(9.0));
+    fast.add(cells(11.55));
+    const PreparedQuery q = fast.prepare(cells(10.45));
+    const auto top = fast.best(q, 2, 1);
+    ASSERT_EQ(top.size(), 1u);
+    EXPECT_EQ(top[0].id, 1u) << toString(kernel);
+    const auto gated = fast.bestGated(q, 0.1);
+    ASSERT_TRUE(gated.has_value());
+    EXPECT_EQ(gated->id, 1u) << toString(kernel);
+  }
+}
+
 TEST(FastPath, BoundsHoldTheExactErrorOfEveryTemplate) {
   for (const Config& k : configs()) {
     std::mt19937 rng(5);
