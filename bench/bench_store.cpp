@@ -15,6 +15,9 @@
 // Also Nordland (../shared/data, when present): 1200 summer frames as the
 // store, winter frames as queries, the default intensity profile (60 x 10).
 //
+// cpu/*: 64-byte loads (aligned or crossing a cache line) and 512-bit
+// vpsadbw alone, the two things the AVX-512 kernel is made of.
+//
 // kernel/<name>/<templates>: one SIMD kernel alone on random byte blocks of
 // the St Lucia geometry (600 bytes, 11 offsets 10 bytes apart, 500 compared
 // bytes); 1k blocks (0.6 MB) stay in the L2 cache, 10k (6 MB) in L3, 100k
@@ -25,6 +28,10 @@
 #include <cstdint>
 #include <memory>
 #include <random>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <opencv2/core/utility.hpp>
 
@@ -188,7 +195,73 @@ void readOnly(benchmark::State& state) {
                                                      benchmark::Counter::kIsIterationInvariantRate);
 }
 
+#if defined(__x86_64__)
+// What bounds a 512-bit SAD kernel on this core: 64-byte loads from the L1
+// cache (aligned, or each crossing a cache line) and vpsadbw on registers.
+// Compiled for AVX-512 function by function; run only where the CPU has it.
+constexpr long kCpuReps = 1000;
+constexpr __mmask8 kAllLanes = 0xff;
+
+__attribute__((target("avx512f,avx512bw"))) uint64_t laneTotal(const __m512i* v, size_t n) {
+  uint64_t sum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    alignas(64) uint64_t lanes[8];
+    _mm512_store_si512(lanes, v[i]);
+    for (uint64_t x : lanes) sum += x;
+  }
+  return sum;
+}
+
+__attribute__((target("avx512f,avx512bw"), noinline)) uint64_t loads64(const uint8_t* p) {
+  __m512i acc[8];
+  for (auto& a : acc) a = _mm512_setzero_si512();
+  for (long r = 0; r < kCpuReps; ++r) {
+    for (int i = 0; i < 16; ++i) acc[i & 7] = _mm512_maskz_add_epi64(kAllLanes, acc[i & 7], _mm512_loadu_si512(p + 64 * i));
+    asm volatile("" : "+r"(p));  // the loads are redone every time
+  }
+  return laneTotal(acc, sizeof(acc) / sizeof(acc[0]));
+}
+
+__attribute__((target("avx512f,avx512bw"), noinline)) uint64_t sads64() {
+  __m512i acc[12], x[12];
+  for (int i = 0; i < 12; ++i) {
+    acc[i] = _mm512_setzero_si512();
+    x[i] = _mm512_set1_epi64(i * 0x0101010101010101LL);
+  }
+  __m512i q = _mm512_set1_epi64(0x0303030303030303LL);
+  for (long r = 0; r < kCpuReps; ++r) {
+    for (int i = 0; i < 12; ++i) acc[i] = _mm512_maskz_add_epi64(kAllLanes, acc[i], _mm512_sad_epu8(x[i], q));
+    asm volatile("" : "+v"(q));  // 12 independent SADs per round, redone every round
+  }
+  return laneTotal(acc, sizeof(acc) / sizeof(acc[0]));
+}
+
+void cpuLoads(benchmark::State& state, size_t offset) {
+  if (!matching::cpuSupports(matching::SadKernel::kAvx512)) {
+    state.SkipWithError("this CPU has no AVX-512");
+    return;
+  }
+  alignas(64) static uint8_t buffer[64 * 17] = {};
+  for (auto _ : state) benchmark::DoNotOptimize(loads64(buffer + offset));
+  state.counters["loads_per_s"] = benchmark::Counter(16.0 * kCpuReps, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void cpuSads(benchmark::State& state) {
+  if (!matching::cpuSupports(matching::SadKernel::kAvx512)) {
+    state.SkipWithError("this CPU has no AVX-512");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(sads64());
+  state.counters["sads_per_s"] = benchmark::Counter(12.0 * kCpuReps, benchmark::Counter::kIsIterationInvariantRate);
+}
+#endif
+
 void registerAll() {
+#if defined(__x86_64__)
+  benchmark::RegisterBenchmark("cpu/load64/aligned", [](benchmark::State& s) { cpuLoads(s, 0); });
+  benchmark::RegisterBenchmark("cpu/load64/crossing", [](benchmark::State& s) { cpuLoads(s, 10); });
+  benchmark::RegisterBenchmark("cpu/vpsadbw512", cpuSads);
+#endif
   benchmark::RegisterBenchmark("kernel/read", readOnly)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
   for (auto [name, kernel] : {std::pair{"avx2", matching::SadKernel::kAvx2},
                               std::pair{"avx512", matching::SadKernel::kAvx512}}) {

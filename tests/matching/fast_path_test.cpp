@@ -234,6 +234,16 @@ TEST(FastPath, RescoresOnlyTemplatesTheBoundCannotRuleOut) {
   EXPECT_EQ(s.scanned, 2001u);
   EXPECT_GE(s.rescored, 1u);
   EXPECT_LE(s.rescored, 5u);
+  // The near copy first: its bound makes the cutoff tight at once, so the
+  // far ones are ruled out by their 8-bit sums alone; they still count as
+  // scanned.
+  TemplateStore first(k.rows, k.cols, k.c, StorePath::kFast);
+  first.add(near);
+  std::mt19937 rng2(3);
+  for (int i = 0; i < 2000; ++i) first.add(randomTemplate(k, rng2, 0.3));
+  ASSERT_EQ(first.best(first.prepare(near), 2001, 1)[0].id, 0u);
+  EXPECT_EQ(first.stats().scanned, 2001u);
+  EXPECT_EQ(first.stats().rescored, 1u);
   // The exact path scans nothing.
   TemplateStore exact(k.rows, k.cols, k.c, StorePath::kExact);
   exact.add(near);
