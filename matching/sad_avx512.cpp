@@ -12,10 +12,15 @@
 //
 // Four templates go through together, so that each query chunk loaded also
 // serves four templates, and the four after the next four are prefetched
-// meanwhile. A
-// group's four sums are reduced in vector registers to keys (sum << 16 |
-// offset): the lowest key is the lowest sum with ties to the lowest offset,
-// and a repeated last offset gives the same key, so it changes nothing.
+// meanwhile. A group's four sums are reduced in vector registers to keys
+// (sum << 16 | offset): the lowest key is the lowest sum with ties to the
+// lowest offset, and a repeated last offset gives the same key, so it
+// changes nothing.
+//
+// A plan too large for the L2 cache (many offsets of long runs) is read in
+// passes of a few groups each, over a run of templates that stays in the
+// cache between passes; each pass keeps the lower of its keys and the
+// earlier passes'.
 #include <immintrin.h>
 
 #include "matching/sad_kernels.h"
@@ -54,17 +59,19 @@ inline uint64_t laneMin(__m512i v) {
 
 constexpr int kTile = 4;  // templates compared together
 
-// Templates t, t + stride, ... (N of them) into best_sum[0, N), best_offset[0, N).
+// Templates t, t + stride, ... (N of them) over the offsets of groups
+// [g0, g1) into best_sum[0, N), best_offset[0, N); with `merge`, the best of
+// these and of what the arrays already hold (earlier groups).
 template <int N>
-void scanTile(const SadBatch& b, const SadChunkPlanView& plan, const uint8_t* t, uint32_t* best_sum,
-              int32_t* best_offset) {
+void scanTile(const SadBatch& b, const SadChunkPlanView& plan, size_t g0, size_t g1, bool merge, const uint8_t* t,
+              uint32_t* best_sum, int32_t* best_offset) {
   const __m512i last = _mm512_set1_epi64(b.num_offsets - 1);
   const __m512i lane_offsets = groupLaneOffsets();
   const __m512i* query_chunks = reinterpret_cast<const __m512i*>(plan.query_chunks);
   __m512i best[N];
 #pragma GCC unroll 4
   for (int n = 0; n < N; ++n) best[n] = _mm512_set1_epi64(-1);
-  for (size_t gi = 0; gi < plan.num_groups; ++gi) {
+  for (size_t gi = g0; gi < g1; ++gi) {
     const SadChunkGroup& g = plan.groups[gi];
     // Indexed by 4 * chunk + offset within the group.
     const __m512i* q = query_chunks + g.first_entry - 4 * static_cast<size_t>(g.first_chunk);
@@ -110,30 +117,70 @@ void scanTile(const SadBatch& b, const SadChunkPlanView& plan, const uint8_t* t,
   }
 #pragma GCC unroll 4
   for (int n = 0; n < N; ++n) {
-    const uint64_t key = laneMin(best[n]);
+    uint64_t key = laneMin(best[n]);
+    if (merge) {
+      const uint64_t before = (uint64_t{best_sum[n]} << kOffsetKeyBits) | static_cast<uint64_t>(best_offset[n]);
+      if (before < key) key = before;
+    }
     best_sum[n] = static_cast<uint32_t>(key >> kOffsetKeyBits);
     best_offset[n] = static_cast<int32_t>(key & ((uint64_t{1} << kOffsetKeyBits) - 1));
   }
 }
 
-}  // namespace
-
-void sadBestAvx512(const SadBatch& b, const SadChunkPlanView& plan, size_t count, uint32_t* best_sum,
-                   int32_t* best_offset) {
+// Templates [0, count) over groups [g0, g1), in tiles of four; the first
+// pass over them (g0 = 0) prefetches, later passes find them in the cache.
+void scanTemplates(const SadBatch& b, const SadChunkPlanView& plan, size_t g0, size_t g1, size_t count,
+                   const uint8_t* templates, uint32_t* best_sum, int32_t* best_offset) {
   // The bytes each template's runs read.
   const size_t span = static_cast<size_t>(b.num_offsets - 1) * b.offset_bytes + static_cast<size_t>(b.length);
+  const bool merge = g0 > 0;
   size_t e = 0;
   for (; e + kTile <= count; e += kTile) {
-    if (e + 3 * kTile <= count) {  // the tile after next, while this one is compared
+    if (!merge && e + 3 * kTile <= count) {  // the tile after next, while this one is compared
       for (int n = 0; n < kTile; ++n) {
-        const char* next = reinterpret_cast<const char*>(b.templates + (e + 2 * kTile + n) * b.stride);
+        const char* next = reinterpret_cast<const char*>(templates + (e + 2 * kTile + n) * b.stride);
         for (size_t i = 0; i < span; i += 64) _mm_prefetch(next + i, _MM_HINT_T0);
         _mm_prefetch(next + span - 1, _MM_HINT_T0);  // the last line, when the block starts mid-line
       }
     }
-    scanTile<kTile>(b, plan, b.templates + e * b.stride, best_sum + e, best_offset + e);
+    scanTile<kTile>(b, plan, g0, g1, merge, templates + e * b.stride, best_sum + e, best_offset + e);
   }
-  for (; e < count; ++e) scanTile<1>(b, plan, b.templates + e * b.stride, best_sum + e, best_offset + e);
+  for (; e < count; ++e) scanTile<1>(b, plan, g0, g1, merge, templates + e * b.stride, best_sum + e, best_offset + e);
+}
+
+// A pass reads at most this much of the plan (query chunks and masks), so
+// that it stays in the L2 cache; when the plan needs several passes, each
+// pass covers at most kPassBlockBytes of templates, which stay there too
+// for the next pass.
+constexpr size_t kPassPlanBytes = 128 * 1024;
+constexpr size_t kPassBlockBytes = 256 * 1024;
+
+size_t planBytes(const SadChunkGroup& g) { return 4 * static_cast<size_t>(g.end_chunk - g.first_chunk) * (64 + 8); }
+
+}  // namespace
+
+void sadBestAvx512(const SadBatch& b, const SadChunkPlanView& plan, size_t count, uint32_t* best_sum,
+                   int32_t* best_offset) {
+  // The end of the pass that starts at group g0: groups while they fit, at least one.
+  const auto passEnd = [&](size_t g0) {
+    size_t g1 = g0 + 1, bytes = planBytes(plan.groups[g0]);
+    while (g1 < plan.num_groups && bytes + planBytes(plan.groups[g1]) <= kPassPlanBytes) bytes += planBytes(plan.groups[g1++]);
+    return g1;
+  };
+  const bool one_pass = passEnd(0) == plan.num_groups;
+  size_t per_run = count;  // templates taken through every pass before the next ones
+  if (!one_pass) {
+    per_run = kPassBlockBytes / (b.stride ? b.stride : 1) / kTile * kTile;
+    if (per_run < kTile) per_run = kTile;
+  }
+  for (size_t first = 0; first < count; first += per_run) {
+    const size_t n = count - first < per_run ? count - first : per_run;
+    for (size_t g0 = 0; g0 < plan.num_groups;) {
+      const size_t g1 = passEnd(g0);
+      scanTemplates(b, plan, g0, g1, n, b.templates + first * b.stride, best_sum + first, best_offset + first);
+      g0 = g1;
+    }
+  }
 }
 
 }  // namespace ratvision::matching

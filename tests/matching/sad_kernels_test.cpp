@@ -206,6 +206,34 @@ TEST(SadKernels, AgreeWithAPlainLoopAtAnySpacingAlignmentAndCount) {
   }
 }
 
+TEST(SadKernels, AgreeWithAPlainLoopWhenThePlanIsReadInPasses) {
+  // Long runs at many offsets: the AVX-512 plan (about 157 KB and 3.6 MB)
+  // is read a few groups at a time over runs of 64 and 8 templates, and
+  // each pass keeps the lower of its best and the earlier passes' best.
+  struct Case {
+    int offsets, offset_bytes, length;
+    size_t count;
+  };
+  std::mt19937 rng(17);
+  for (const Case c : {Case{64, 32, 2048, 70}, Case{256, 48, 12288, 13}}) {
+    const size_t stride = static_cast<size_t>(c.offsets - 1) * c.offset_bytes + c.length;
+    std::vector<uint8_t> templates(stride * c.count + 32), query(static_cast<size_t>(c.length) + 32);
+    for (auto& b : templates) b = static_cast<uint8_t>(rng() % 4);  // few levels: close sums, ties
+    for (auto& b : query) b = static_cast<uint8_t>(rng() % 4);
+    std::vector<uint32_t> want_sums;
+    std::vector<int32_t> want_offsets;
+    referenceBest(query, templates, stride, c.offsets, c.offset_bytes, c.length, c.count, want_sums, want_offsets);
+    const SadBatch batch{query.data(), templates.data(), stride, c.offsets, c.offset_bytes, c.length};
+    for (auto [name, kernel] : kernels()) {
+      std::vector<uint32_t> s(c.count);
+      std::vector<int32_t> o(c.count);
+      kernel(batch, c.count, s.data(), o.data());
+      EXPECT_EQ(s, want_sums) << name << " offsets " << c.offsets;
+      EXPECT_EQ(o, want_offsets) << name << " offsets " << c.offsets;
+    }
+  }
+}
+
 TEST(SadKernels, Avx512PlanSplitsTheStLuciaBlockIntoChunks) {
   // 11 offsets 10 bytes apart over 500 bytes: groups (0-3), (4-7), (8-10 and
   // 10 again). Group 0 reads bytes [0, 530): chunks 0-8, whole for every
