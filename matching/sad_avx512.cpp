@@ -4,8 +4,9 @@
 //
 // The kernel follows a SadChunkPlan: each 64-byte chunk of a template block
 // is loaded once per group of four offsets and compared with the query as
-// each of the four offsets sees it, so every load is shared by four SADs and
-// none crosses more than one cache line. Where a run covers only part of a
+// each of the four offsets sees it, so every load is shared by four SADs
+// (loading a template at each offset instead, nearly every load crosses a
+// cache line, and those cost twice). Where a run covers only part of a
 // chunk, the chunk's other bytes are zeroed (the plan's query is zero there
 // too), so they add nothing. Chunks past the span are read with a masked
 // load, so nothing outside the span is touched.
