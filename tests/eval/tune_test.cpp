@@ -44,6 +44,9 @@ TEST(SearchSpace, ListsStepRangesAndLogRangesGiveTheirValuesInKeyOrder) {
   // (0.3 - 0.1) / 0.1 is 1.9999999999999998 and 0.1 + 2 * 0.1 is 0.30000000000000004: the range still ends at 0.3.
   EXPECT_EQ(space(R"({"vt_match_threshold": {"min": 0.1, "max": 0.3, "step": 0.1}})")[0].values,
             (std::vector<Json>{0.1, 0.2, 0.3}));
+  // A max finer than 12 digits is still the last value itself, not 0.3.
+  EXPECT_EQ(space(R"({"vt_match_threshold": {"min": 0.1, "max": 0.30000000000001, "step": 0.1}})")[0].values,
+            (std::vector<Json>{0.1, 0.2, 0.30000000000001}));
   // Computed values at 12 significant digits: 0.02 + 5 * 0.02 is 0.12000000000000001 in doubles.
   const auto tidy = space(R"({"vt_match_threshold": {"min": 0.02, "max": 0.2, "step": 0.02}})")[0].values;
   ASSERT_EQ(tidy.size(), 10u);
