@@ -74,9 +74,9 @@ void scanTile(const SadBatch& b, const SadChunkPlanView& plan, size_t g0, size_t
   for (int n = 0; n < N; ++n) best[n] = _mm512_set1_epi64(-1);
   for (size_t gi = g0; gi < g1; ++gi) {
     const SadChunkGroup& g = plan.groups[gi];
-    // Indexed by 4 * chunk + offset within the group.
-    const __m512i* q = query_chunks + g.first_entry - 4 * static_cast<size_t>(g.first_chunk);
-    const uint64_t* m = plan.masks + g.first_entry - 4 * static_cast<size_t>(g.first_chunk);
+    // Indexed by 4 * (chunk - first chunk) + offset within the group.
+    const __m512i* q = query_chunks + g.first_entry;
+    const uint64_t* m = plan.masks + g.first_entry;
     __m512i a[N][4];
 #pragma GCC unroll 4
     for (int n = 0; n < N; ++n)
@@ -84,13 +84,14 @@ void scanTile(const SadBatch& b, const SadChunkPlanView& plan, size_t g0, size_t
       for (int j = 0; j < 4; ++j) a[n][j] = _mm512_setzero_si512();
     const auto masked = [&](int k) {
       const size_t at = 64 * static_cast<size_t>(k);
+      const size_t e = 4 * static_cast<size_t>(k - g.first_chunk);
       __m512i v[N];
 #pragma GCC unroll 4
       for (int n = 0; n < N; ++n) v[n] = _mm512_maskz_loadu_epi8(plan.span_masks[k], t + n * b.stride + at);
 #pragma GCC unroll 4
       for (int j = 0; j < 4; ++j) {
-        const __m512i qj = _mm512_load_si512(q + 4 * k + j);
-        const __mmask64 mj = m[4 * k + j];
+        const __m512i qj = _mm512_load_si512(q + e + j);
+        const __mmask64 mj = m[e + j];
 #pragma GCC unroll 4
         for (int n = 0; n < N; ++n) a[n][j] = add(a[n][j], _mm512_sad_epu8(qj, _mm512_maskz_mov_epi8(mj, v[n])));
       }
@@ -98,12 +99,13 @@ void scanTile(const SadBatch& b, const SadChunkPlanView& plan, size_t g0, size_t
     for (int k = g.first_chunk; k < g.first_whole; ++k) masked(k);
     for (int k = g.first_whole; k < g.end_whole; ++k) {
       const size_t at = 64 * static_cast<size_t>(k);
+      const size_t e = 4 * static_cast<size_t>(k - g.first_chunk);
       __m512i v[N];
 #pragma GCC unroll 4
       for (int n = 0; n < N; ++n) v[n] = _mm512_loadu_si512(t + n * b.stride + at);
 #pragma GCC unroll 4
       for (int j = 0; j < 4; ++j) {
-        const __m512i qj = _mm512_load_si512(q + 4 * k + j);
+        const __m512i qj = _mm512_load_si512(q + e + j);
 #pragma GCC unroll 4
         for (int n = 0; n < N; ++n) a[n][j] = add(a[n][j], _mm512_sad_epu8(qj, v[n]));
       }

@@ -72,6 +72,8 @@ struct SadChunkPlanView {  // plain pointers, so that the kernel needs no inline
 class SadChunkPlan {
  public:
   explicit SadChunkPlan(const SadBatch& batch);
+  SadChunkPlan(const SadChunkPlan&) = delete;  // a copy's buffer would not keep the alignment
+  SadChunkPlan& operator=(const SadChunkPlan&) = delete;
   SadChunkPlanView view() const;
 
  private:

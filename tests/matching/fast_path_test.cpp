@@ -151,6 +151,37 @@ TEST(FastPath, ATemplateThatRoundsFarStillWinsWhenItIsNearer) {
   }
 }
 
+TEST(FastPath, StoresLargerThanOneScanChunkEqualTheExactPath) {
+  // The scan takes 4,096 templates per kernel call: with 5,000 the best can
+  // lie in the second call, and the cutoff found in the first carries over.
+  const Config k{"central 2x24 s3", 2, 24, sad(3, 1, false)};
+  std::mt19937 rng(12);
+  const auto contents = storeContents(k, 5000, rng);
+  TemplateStore exact(k.rows, k.cols, k.c, StorePath::kExact);
+  for (const auto& d : contents) exact.add(d);
+  for (SadKernel kernel : supportedSadKernels()) {
+    TemplateStore fast(k.rows, k.cols, k.c, StorePath::kFast, kernel);
+    for (const auto& d : contents) fast.add(d);
+    for (size_t qi : {size_t{10}, size_t{4095}, size_t{4096}, size_t{4700}}) {
+      DenseDescriptor q = contents[qi];
+      for (double& v : q.values) v += 0.004 * (std::uniform_real_distribution<double>(0, 1)(rng) - 0.5);
+      const auto qe = exact.prepare(q);
+      const auto qf = fast.prepare(q);
+      for (uint32_t end : {4096u, 4097u, 5000u}) {
+        const auto want = exact.best(qe, end, 3);
+        const auto got = fast.best(qf, end, 3);
+        const std::string where = toString(kernel) + " query " + std::to_string(qi) + " end " + std::to_string(end);
+        ASSERT_EQ(got.size(), want.size()) << where;
+        for (size_t i = 0; i < got.size(); ++i) expectSame(got[i], want[i], where);
+      }
+      const auto want = exact.bestGated(qe, 0.1);
+      const auto got = fast.bestGated(qf, 0.1);
+      ASSERT_EQ(got.has_value(), want.has_value()) << toString(kernel) << " query " << qi;
+      if (got) expectSame(*got, *want, toString(kernel) + " gated query " + std::to_string(qi));
+    }
+  }
+}
+
 TEST(FastPath, BoundsHoldTheExactErrorOfEveryTemplate) {
   for (const Config& k : configs()) {
     std::mt19937 rng(5);

@@ -267,9 +267,9 @@ TEST(SadKernels, Avx512PlanSplitsTheStLuciaBlockIntoChunks) {
 #ifdef __linux__
 TEST(SadKernels, PortableAndAvx512ReadNothingOutsideTheRuns) {
   // The last template's span and the query's run end where an unreadable
-  // page begins, and the first template starts where one ends: a read
-  // outside them crashes the test. (The AVX2 kernel reads up to 31 bytes
-  // past a run, so it is left out.)
+  // page begins, or the first template and the query start where one ends:
+  // a read outside them crashes the test. (The AVX2 kernel reads up to 31
+  // bytes past a run, so it is left out.)
   const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
   const size_t map_bytes = 5 * page;
   void* m = mmap(nullptr, map_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
@@ -286,23 +286,25 @@ TEST(SadKernels, PortableAndAvx512ReadNothingOutsideTheRuns) {
     int offsets, offset_bytes, length;
   };
   for (const Case c : {Case{11, 10, 156}, Case{11, 10, 200}, Case{5, 64, 100}, Case{3, 1, 61}}) {
-    const size_t span = static_cast<size_t>(c.offsets - 1) * c.offset_bytes + c.length;
-    const size_t count = page / span;
-    const uint8_t* templates = base + 2 * page - count * span;
-    const uint8_t* query = base + 4 * page - c.length;
-    const std::vector<uint8_t> q(query, query + c.length);
-    const std::vector<uint8_t> t(templates, templates + count * span);
-    std::vector<uint32_t> want_sums;
-    std::vector<int32_t> want_offsets;
-    referenceBest(q, t, span, c.offsets, c.offset_bytes, c.length, count, want_sums, want_offsets);
-    const SadBatch b{query, templates, span, c.offsets, c.offset_bytes, c.length};
-    for (SadKernel k : {SadKernel::kPortable, SadKernel::kAvx512}) {
-      if (!cpuSupports(k)) continue;
-      std::vector<uint32_t> s(count);
-      std::vector<int32_t> o(count);
-      sadBest(k, b, count, s.data(), o.data());
-      EXPECT_EQ(s, want_sums) << toString(k) << " length " << c.length;
-      EXPECT_EQ(o, want_offsets) << toString(k) << " length " << c.length;
+    for (const bool at_end : {false, true}) {  // against the page after the runs, or the page before
+      const size_t span = static_cast<size_t>(c.offsets - 1) * c.offset_bytes + c.length;
+      const size_t count = page / span;
+      const uint8_t* templates = at_end ? base + 2 * page - count * span : base + page;
+      const uint8_t* query = at_end ? base + 4 * page - c.length : base + 3 * page;
+      const std::vector<uint8_t> q(query, query + c.length);
+      const std::vector<uint8_t> t(templates, templates + count * span);
+      std::vector<uint32_t> want_sums;
+      std::vector<int32_t> want_offsets;
+      referenceBest(q, t, span, c.offsets, c.offset_bytes, c.length, count, want_sums, want_offsets);
+      const SadBatch b{query, templates, span, c.offsets, c.offset_bytes, c.length};
+      for (SadKernel k : {SadKernel::kPortable, SadKernel::kAvx512}) {
+        if (!cpuSupports(k)) continue;
+        std::vector<uint32_t> s(count);
+        std::vector<int32_t> o(count);
+        sadBest(k, b, count, s.data(), o.data());
+        EXPECT_EQ(s, want_sums) << toString(k) << " length " << c.length << " at end " << at_end;
+        EXPECT_EQ(o, want_offsets) << toString(k) << " length " << c.length << " at end " << at_end;
+      }
     }
   }
   munmap(m, map_bytes);
