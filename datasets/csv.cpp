@@ -88,6 +88,14 @@ size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t col
   return static_cast<size_t>(value);
 }
 
+bool csvFlag(const std::filesystem::path& path, const CsvRow& row, size_t column, const char* what) {
+  const double value = csvNumber(path, row, column);
+  if (value != 0.0 && value != 1.0) {
+    throwInput(where(path, row) + ": " + what + " '" + abbreviate(row.fields[column]) + "' must be 1 or 0");
+  }
+  return value == 1.0;
+}
+
 void csvMaxColumns(const std::filesystem::path& path, const CsvRow& row, size_t max_columns,
                    const char* layout) {
   if (row.fields.size() > max_columns) {

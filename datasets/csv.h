@@ -25,6 +25,10 @@ double csvNumber(const std::filesystem::path& path, const CsvRow& row, size_t co
 size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t column,
                 size_t limit, const char* what);
 
+/// As csvNumber, but the value must be 1 (true) or 0 (false); `what` names
+/// the flag in the message.
+bool csvFlag(const std::filesystem::path& path, const CsvRow& row, size_t column, const char* what);
+
 /// Throws an input error naming file and line when the row has more than
 /// max_columns fields; layout names them for the message ("query,ref[,hard]").
 void csvMaxColumns(const std::filesystem::path& path, const CsvRow& row, size_t max_columns,

@@ -10,15 +10,31 @@
 namespace ratvision::datasets {
 namespace {
 constexpr const char* kMatchListLayout = "query,ref[,hard]";
+
+
+void insertSorted(std::vector<uint32_t>& refs, uint32_t ref) {
+  auto it = std::lower_bound(refs.begin(), refs.end(), ref);
+  if (it == refs.end() || *it != ref) refs.insert(it, ref);
+}
+
+size_t countPairs(const std::vector<std::vector<uint32_t>>& refs) {
+  size_t n = 0;
+  for (const auto& r : refs) n += r.size();
+  return n;
+}
+
+// A match list's hard flag (VPR_Tutorial's GThard / GTsoft); every pair is hard without it.
+bool hardFlag(const std::filesystem::path& path, const CsvRow& row) {
+  return row.fields.size() < 3 || csvFlag(path, row, 2, "hard flag (1: hard pair, 0: soft pair)");
+}
 }  // namespace
 
 GroundTruth::GroundTruth(size_t num_queries, size_t num_refs)
-    : refs_(num_queries), num_refs_(num_refs) {}
+    : refs_(num_queries), hard_(num_queries), num_refs_(num_refs) {}
 
-void GroundTruth::add(uint32_t query, uint32_t ref) {
-  auto& refs = refs_.at(query);
-  auto it = std::lower_bound(refs.begin(), refs.end(), ref);
-  if (it == refs.end() || *it != ref) refs.insert(it, ref);
+void GroundTruth::add(uint32_t query, uint32_t ref, bool hard) {
+  insertSorted(refs_.at(query), ref);
+  if (hard) insertSorted(hard_.at(query), ref);
 }
 
 bool GroundTruth::contains(uint32_t query, uint32_t ref) const {
@@ -26,22 +42,25 @@ bool GroundTruth::contains(uint32_t query, uint32_t ref) const {
   return std::binary_search(refs_[query].begin(), refs_[query].end(), ref);
 }
 
-bool GroundTruth::hasRefBefore(uint32_t query, uint32_t ref_end) const {
-  if (query >= refs_.size()) return false;
-  return !refs_[query].empty() && refs_[query].front() < ref_end;
+bool GroundTruth::isHard(uint32_t query, uint32_t ref) const {
+  if (query >= hard_.size()) return false;
+  return std::binary_search(hard_[query].begin(), hard_[query].end(), ref);
 }
 
-size_t GroundTruth::numPairs() const {
-  size_t n = 0;
-  for (const auto& r : refs_) n += r.size();
-  return n;
+bool GroundTruth::hasRefBefore(uint32_t query, uint32_t ref_end) const {
+  if (query >= hard_.size()) return false;
+  return !hard_[query].empty() && hard_[query].front() < ref_end;
 }
+
+size_t GroundTruth::numPairs() const { return countPairs(refs_); }
+size_t GroundTruth::numHardPairs() const { return countPairs(hard_); }
 
 GroundTruth GroundTruth::asOneSequence() const {
   size_t n = num_refs_ + refs_.size();
   GroundTruth out(n, n);
   for (size_t q = 0; q < refs_.size(); ++q) {
-    for (uint32_t r : refs_[q]) out.add(static_cast<uint32_t>(num_refs_ + q), r);
+    const auto query = static_cast<uint32_t>(num_refs_ + q);
+    for (uint32_t r : refs_[q]) out.add(query, r, isHard(static_cast<uint32_t>(q), r));
   }
   return out;
 }
@@ -50,7 +69,10 @@ GroundTruth GroundTruth::restricted(size_t q_begin, size_t q_end, size_t r_begin
   GroundTruth out(q_end - q_begin, r_end - r_begin);
   for (size_t q = q_begin; q < q_end && q < refs_.size(); ++q) {
     for (uint32_t r : refs_[q]) {
-      if (r >= r_begin && r < r_end) out.add(static_cast<uint32_t>(q - q_begin), static_cast<uint32_t>(r - r_begin));
+      if (r >= r_begin && r < r_end) {
+        out.add(static_cast<uint32_t>(q - q_begin), static_cast<uint32_t>(r - r_begin),
+                isHard(static_cast<uint32_t>(q), r));
+      }
     }
   }
   return out;
@@ -63,10 +85,10 @@ GroundTruth loadMatchList(const std::filesystem::path& path, size_t num_queries,
     csvMaxColumns(path, row, 3, kMatchListLayout);
     size_t q = csvIndex(path, row, 0, num_queries, "query");
     size_t r = csvIndex(path, row, 1, num_refs, "ref");
-    if (row.fields.size() > 2) csvNumber(path, row, 2);  // hard flag must be numeric
-    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r));
+    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r), hardFlag(path, row));
   }
   if (gt.numPairs() == 0) throwInput(path.string() + ": no ground-truth pairs");
+  if (gt.numHardPairs() == 0) throwInput(path.string() + ": every pair is soft (hard=0); recall needs hard pairs");
   return gt;
 }
 
@@ -79,7 +101,7 @@ GroundTruth loadRevisitList(const std::filesystem::path& path, size_t num_frames
     csvMaxColumns(path, row, 3, kMatchListLayout);
     const size_t q = csvIndex(path, row, 0, num_frames, "query");
     const size_t r = csvIndex(path, row, 1, num_frames, "ref");
-    if (row.fields.size() > 2) csvNumber(path, row, 2);  // hard flag must be numeric
+    const bool hard = hardFlag(path, row);
     const std::string at = path.string() + ":" + std::to_string(row.line) + ": ";
     if (r == q) throwInput(at + "ref equals query (" + std::to_string(q) + "); a frame cannot revisit itself");
     if (r > q) {
@@ -90,12 +112,16 @@ GroundTruth loadRevisitList(const std::filesystem::path& path, size_t num_frames
       ++ignored;
       continue;
     }
-    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r));
+    gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r), hard);
   }
   if (rows.empty()) throwInput(path.string() + ": no ground-truth pairs");
   if (gt.numPairs() == 0) {
     throwInput(path.string() + ": no ground-truth pair is reachable with min gap " + std::to_string(min_gap) +
                " (all " + std::to_string(rows.size()) + " rows have ref + gap >= query)");
+  }
+  if (gt.numHardPairs() == 0) {
+    throwInput(path.string() + ": no hard ground-truth pair is reachable with min gap " + std::to_string(min_gap) +
+               " (every reachable row has hard=0); recall needs hard pairs");
   }
   if (ignored_within_gap) *ignored_within_gap = ignored;
   return gt;
@@ -103,7 +129,7 @@ GroundTruth loadRevisitList(const std::filesystem::path& path, size_t num_frames
 
 void requireReachablePairs(const GroundTruth& gt, size_t min_gap, const std::string& what) {
   for (size_t q = 0; q < gt.numQueries(); ++q) {
-    const auto& refs = gt.refsOf(static_cast<uint32_t>(q));
+    const auto& refs = gt.hardRefsOf(static_cast<uint32_t>(q));
     if (!refs.empty() && q > min_gap && refs.front() < q - min_gap) return;
   }
   throwInput(what + ": no ground-truth pair is reachable with min gap " + std::to_string(min_gap) +

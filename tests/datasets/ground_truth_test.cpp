@@ -31,6 +31,44 @@ TEST(MatchList, ReadsPairsWithHeaderAndHardColumn) {
   EXPECT_FALSE(gt.hasRefBefore(2, 1));
 }
 
+TEST(MatchList, TheHardColumnMarksSoftPairs) {
+  auto p = writeFile("soft.csv", "query,ref,hard\n0,0,1\n0,1,0\n1,0,0\n1,1,1\n1,1,0\n");
+  GroundTruth gt = loadMatchList(p, 2, 2);
+  EXPECT_EQ(gt.numPairs(), 4u);
+  EXPECT_EQ(gt.numHardPairs(), 2u);  // (1,1) given hard and soft is hard
+  EXPECT_TRUE(gt.isHard(0, 0));
+  EXPECT_TRUE(gt.isSoftOnly(0, 1));
+  EXPECT_TRUE(gt.isHard(1, 1));
+  EXPECT_FALSE(gt.isSoftOnly(1, 1));
+  EXPECT_TRUE(gt.isSoftOnly(1, 0));
+  EXPECT_TRUE(gt.hasSoftPairs());
+  // Only hard pairs make a query reachable for recall.
+  EXPECT_FALSE(gt.hasRefBefore(1, 1));
+  EXPECT_TRUE(gt.hasRefBefore(1, 2));
+  EXPECT_EQ(gt.hardRefsOf(0), std::vector<uint32_t>{0});
+  // Without the column every pair is hard.
+  GroundTruth all = loadMatchList(writeFile("nohard.csv", "0,1\n1,0\n"), 2, 2);
+  EXPECT_EQ(all.numHardPairs(), 2u);
+  EXPECT_FALSE(all.hasSoftPairs());
+  // Renumbering keeps each pair's kind.
+  GroundTruth one = gt.asOneSequence();
+  EXPECT_TRUE(one.isSoftOnly(2, 1));
+  EXPECT_TRUE(one.isSoftOnly(3, 0));
+  EXPECT_TRUE(one.isHard(3, 1));
+  GroundTruth part = gt.restricted(0, 1, 1, 2);
+  EXPECT_TRUE(part.isSoftOnly(0, 0));
+}
+
+TEST(MatchList, AHardFlagOtherThanZeroOrOneAndAllSoftAreInputErrors) {
+  auto p = writeFile("two.csv", "query,ref,hard\n0,0,2\n");
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(p, 2, 2); }),
+                  "two.csv:2: hard flag (1: hard pair, 0: soft pair) '2' must be 1 or 0"));
+  p = writeFile("allsoft.csv", "0,0,0\n1,1,0\n");
+  EXPECT_TRUE(has(inputError([&] { loadMatchList(p, 2, 2); }), "allsoft.csv: every pair is soft"));
+  p = writeFile("allsoft_seq.csv", "9,1,0\n");
+  EXPECT_TRUE(has(inputError([&] { loadRevisitList(p, 10, 2); }), "allsoft_seq.csv: no hard ground-truth pair"));
+}
+
 TEST(MatchList, BadRowsNameFileAndLine) {
   auto p = writeFile("nan.csv", "query,ref\n0,0\n1,x\n");
   EXPECT_NE(inputError([&] { loadMatchList(p, 3, 3); }).find("nan.csv:3: column 2 'x' is not a number"),
