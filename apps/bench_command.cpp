@@ -31,7 +31,7 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_flag("--all-presets", a.all_presets,
               "Run every descriptor's defaults and every preset that fits the images");
   c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
-  c->add_option("--k", a.top_k, "Matches kept per query")->capture_default_str()->check(integerIn(1, 1000));
+  c->add_option("--k", a.top_k, "Matches kept per query (recall@N up to 25 needs 25), besides those on soft-only pairs")->capture_default_str()->check(integerIn(1, 1000));
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));

@@ -17,7 +17,7 @@ struct BenchArgs {
   DataArgs data;
   std::vector<std::string> presets;
   std::string config;
-  size_t top_k = 10;
+  size_t top_k = 25;
   size_t threads = 0;  // 0 = one per core
   std::string store = "fast";
   std::string out;

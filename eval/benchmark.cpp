@@ -72,6 +72,7 @@ void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& 
     out.distances = cv::Mat1f(static_cast<int>(n_queries), static_cast<int>(n_entries_frames),
                               std::numeric_limits<float>::quiet_NaN());
   }
+  const size_t soft_extra = maxSoftOnlyRefs(*posing.gt);  // matches the metrics set aside
   auto t0 = Clock::now();
   size_t timed = 0;
   for (size_t qi = 0; qi < n_queries; ++qi) {
@@ -86,7 +87,7 @@ void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& 
         std::lower_bound(entry_frame.begin(), entry_frame.end(), ref_end) - entry_frame.begin());
     if (entries_end > 0 && !run.blank[f]) {  // a blank query claims nothing
       std::vector<matching::Match> all;
-      qm.best = store->best(*values[f], entries_end, options.top_k, keep_matrix ? &all : nullptr);
+      qm.best = store->best(*values[f], entries_end, options.top_k + soft_extra, keep_matrix ? &all : nullptr);
       for (auto& m : qm.best) m.id = entry_frame[m.id];
       for (const auto& m : all) {
         out.distances(static_cast<int>(qi), static_cast<int>(entry_frame[m.id])) = static_cast<float>(m.error);
@@ -96,12 +97,15 @@ void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& 
     out.matches.push_back(std::move(qm));
   }
   out.timings.retrieval_ms_per_query = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
-  out.retrieval = evaluateRetrieval(out.matches, *posing.gt, run.descriptor->matchThreshold());
+  out.retrieval = evaluateRetrieval(out.matches, *posing.gt, run.descriptor->matchThreshold(), options.top_k);
 }
 
 // Learning: RatSLAM local view cells over the whole sequence, refs first.
+// The reference traversal of two traversals is frames [0, reference_frames):
+// its claims are counted apart (evaluateLearning).
 void runLearning(const ActiveRun& run, const Values& values, DescriptorResult& out, const BenchmarkOptions& options,
-                 const datasets::GroundTruth& gt, size_t min_gap, const ProgressFn& progress) {
+                 const datasets::GroundTruth& gt, size_t min_gap, size_t reference_frames,
+                 const ProgressFn& progress) {
   const std::unique_ptr<matching::Store> store = matching::createStore(*run.descriptor, options.store_path);
   matching::LocalViewCells cells(*store, run.descriptor->matchThreshold(), run.descriptor->learningRules());
   auto t0 = Clock::now();
@@ -113,7 +117,7 @@ void runLearning(const ActiveRun& run, const Values& values, DescriptorResult& o
     ++timed;
   }
   out.timings.learning_ms_per_frame = timed ? msSince(t0) / static_cast<double>(timed) : 0.0;
-  out.learning = evaluateLearning(out.events, gt, min_gap);
+  out.learning = evaluateLearning(out.events, gt, min_gap, nullptr, reference_frames);
 }
 
 }  // namespace
@@ -124,6 +128,9 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   BenchmarkResult result;
   result.num_refs = posing.ref->size();
   result.num_queries = posing.twoTraversals() ? posing.query->size() : posing.ref->size();
+  result.min_gap = posing.min_gap;
+  result.gt_pairs = posing.gt->numPairs();
+  result.dropped_by_gap = posing.dropped_by_gap;
   const size_t n_ref = posing.ref->size();
   const size_t n_all = n_ref + (posing.twoTraversals() ? posing.query->size() : 0);
   auto frameAt = [&](size_t f) { return f < n_ref ? posing.ref->frame(f) : posing.query->frame(f - n_ref); };
@@ -254,11 +261,13 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
           out.matches = result.runs[i].matches;
           out.distances = result.runs[i].distances;
           out.timings.retrieval_ms_per_query = result.runs[i].timings.retrieval_ms_per_query;
-          out.retrieval = evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold());
+          out.retrieval =
+              evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold(), options.top_k);
           partDone(m);
         }
       } else {
-        runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap, locked_progress);
+        runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap,
+                    posing.twoTraversals() ? n_ref : 0, locked_progress);
       }
       partDone(i);
       if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done

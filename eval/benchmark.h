@@ -43,13 +43,17 @@ struct Posing {
   /// Two traversals: (query, ref) pairs; one sequence: (later, earlier).
   const datasets::GroundTruth* gt = nullptr;
   size_t min_gap = 50;  // frames; a frame is compared with frames before t - min_gap
+  size_t dropped_by_gap = 0;  // ground-truth rows left out of gt because they lie within the gap
   bool twoTraversals() const { return query != nullptr; }
 };
 
 struct DescriptorResult;
 
 struct BenchmarkOptions {
-  size_t top_k = 10;  // matches kept per query
+  /// Matches kept per query besides those on soft-only pairs: the store is
+  /// asked for top_k + maxSoftOnlyRefs(gt), so that top_k remain when the
+  /// metrics set the soft-only ones aside.
+  size_t top_k = 25;
   matching::StorePath store_path = matching::StorePath::kFast;
   bool skip_bad_frames = false;       // skip undecodable frames instead of failing
   size_t max_matrix_frames = 4000;    // keep the distance matrix up to this many queries x refs
@@ -94,6 +98,9 @@ struct BenchmarkResult {
   std::vector<DescriptorResult> runs;
   std::vector<BadFrame> bad_frames;
   size_t num_refs = 0, num_queries = 0;
+  size_t min_gap = 0;         // the posing's
+  size_t gt_pairs = 0;        // ground-truth pairs scored (hard and soft)
+  size_t dropped_by_gap = 0;  // ground-truth rows within the gap, never compared
   double decode_ms_per_frame = 0.0;
 };
 

@@ -1,6 +1,9 @@
 #include "eval/metrics.h"
 
 #include <algorithm>
+#include <array>
+#include <limits>
+#include <random>
 #include <cmath>
 #include <string>
 #include <unordered_map>
@@ -46,32 +49,151 @@ void checkMatches(const std::vector<QueryMatches>& matches, const datasets::Grou
   }
 }
 
-bool reachable(const QueryMatches& qm, const datasets::GroundTruth& gt) {
-  return gt.hasRefBefore(qm.query, qm.ref_end);
-}
-
-bool topKHasTrue(const QueryMatches& qm, const datasets::GroundTruth& gt, size_t k) {
-  const size_t n = std::min(k, qm.best.size());
-  for (size_t i = 0; i < n; ++i) {
-    if (gt.contains(qm.query, qm.best[i].id)) return true;
-  }
-  return false;
+// Refs r < ref_end of a query's pairs: hard ones and soft-only ones.
+struct Eligible {
+  size_t hard = 0;
+  size_t soft_only = 0;
+};
+Eligible eligiblePairs(const datasets::GroundTruth& gt, uint32_t query, uint32_t ref_end) {
+  const auto before = [&](const std::vector<uint32_t>& refs) {
+    return static_cast<size_t>(std::lower_bound(refs.begin(), refs.end(), ref_end) - refs.begin());
+  };
+  const size_t hard = before(gt.hardRefsOf(query));
+  return {hard, before(gt.refsOf(query)) - hard};
 }
 
 double ratio(size_t num, size_t den) {
   return den == 0 ? 0.0 : static_cast<double>(num) / static_cast<double>(den);
 }
 
-double recallAtKChecked(const std::vector<QueryMatches>& matches,
-                        const datasets::GroundTruth& gt, size_t k) {
+// One query's ranking with its soft-only matches set aside.
+struct QueryScore {
+  bool reachable = false;  // a hard pair among the eligible refs
+  bool has_best = false;
+  double best_error = 0.0;
+  bool best_true = false;
+  size_t soft = 0;                              // soft-only matches set aside
+  std::array<uint8_t, kMaxRankN> hits_within{};  // [N-1]: hard matches among the first N
+};
+
+QueryScore scoreQuery(const QueryMatches& qm, const datasets::GroundTruth& gt) {
+  QueryScore s;
+  s.reachable = gt.hasRefBefore(qm.query, qm.ref_end);
+  size_t rank = 0;
+  uint8_t hits = 0;
+  for (const matching::Match& m : qm.best) {
+    if (gt.isSoftOnly(qm.query, m.id)) {
+      ++s.soft;
+      continue;
+    }
+    const bool hard = gt.isHard(qm.query, m.id);
+    if (rank == 0) {
+      s.has_best = true;
+      s.best_error = m.error;
+      s.best_true = hard;
+    }
+    if (rank < kMaxRankN) {
+      if (hard) ++hits;
+      s.hits_within[rank] = hits;
+    }
+    ++rank;
+  }
+  for (; rank < kMaxRankN; ++rank) s.hits_within[rank] = hits;
+  return s;
+}
+
+std::vector<QueryScore> scoreQueries(const std::vector<QueryMatches>& matches, const datasets::GroundTruth& gt) {
+  std::vector<QueryScore> scores;
+  scores.reserve(matches.size());
+  for (const QueryMatches& qm : matches) scores.push_back(scoreQuery(qm, gt));
+  return scores;
+}
+
+double recallWithin(const std::vector<QueryScore>& scores, size_t k) {
   size_t with_gt = 0;
   size_t hits = 0;
-  for (const QueryMatches& qm : matches) {
-    if (!reachable(qm, gt)) continue;
+  for (const QueryScore& s : scores) {
+    if (!s.reachable) continue;
     ++with_gt;
-    if (topKHasTrue(qm, gt, k)) ++hits;
+    if (s.hits_within[std::min(k, kMaxRankN) - 1] > 0) ++hits;
   }
   return ratio(hits, with_gt);
+}
+
+// The numbers of a PR curve made from (best distance, best is true) per query.
+struct CurveSummary {
+  std::vector<PrPoint> curve;
+  double auc = 0.0;
+  double r_at_100p = 0.0;
+  double max_f1 = 0.0;
+  double extended_precision = 0.0;
+};
+
+CurveSummary summarize(std::vector<std::pair<double, bool>> preds, size_t with_gt) {
+  std::sort(preds.begin(), preds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  CurveSummary c;
+  size_t tp = 0;
+  size_t fp = 0;
+  for (size_t i = 0; i < preds.size();) {
+    const double d = preds[i].first;
+    for (; i < preds.size() && preds[i].first == d; ++i) (preds[i].second ? tp : fp)++;
+    PrPoint p{d, ratio(tp, tp + fp), ratio(tp, with_gt)};
+    c.curve.push_back(p);
+    if (fp == 0) c.r_at_100p = std::max(c.r_at_100p, p.recall);
+    if (p.precision + p.recall > 0.0) {
+      c.max_f1 = std::max(c.max_f1, 2.0 * p.precision * p.recall / (p.precision + p.recall));
+    }
+  }
+  c.auc = prAuc(c.curve);
+  // VPR-Bench: the precision at the lowest recall, plus R@100P when that precision is 1.
+  if (!c.curve.empty()) c.extended_precision = (c.curve.front().precision + c.r_at_100p) / 2.0;
+  return c;
+}
+
+// A uniform double in [0, 1) from 53 bits of a 64-bit draw (the same on every platform).
+double unitDraw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+RetrievalChance retrievalChance(const std::vector<QueryMatches>& matches, const std::vector<QueryScore>& scores,
+                                const datasets::GroundTruth& gt, size_t with_gt) {
+  RetrievalChance c;
+  c.recall_at_n.assign(kMaxRankN, 0.0);
+  c.precision_at_n.assign(kMaxRankN, 0.0);
+  std::vector<double> p_true;  // per query with a best: the chance that a random eligible ref is a hard pair
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const Eligible e = eligiblePairs(gt, matches[i].query, matches[i].ref_end);
+    const size_t n = matches[i].ref_end - e.soft_only;  // refs a random ranking draws from
+    if (scores[i].has_best) p_true.push_back(ratio(e.hard, n));
+    if (!scores[i].reachable) continue;
+    // Recall@N of N refs drawn without replacement: 1 - C(n-h, N) / C(n, N).
+    double miss = 1.0;
+    for (size_t k = 0; k < kMaxRankN; ++k) {
+      miss *= k < n ? static_cast<double>(n - e.hard - std::min(n - e.hard, k)) / static_cast<double>(n - k) : 0.0;
+      c.recall_at_n[k] += 1.0 - miss;
+      c.precision_at_n[k] += ratio(e.hard, n);
+    }
+  }
+  for (size_t k = 0; k < kMaxRankN; ++k) {
+    c.recall_at_n[k] = with_gt ? c.recall_at_n[k] / static_cast<double>(with_gt) : 0.0;
+    c.precision_at_n[k] = with_gt ? c.precision_at_n[k] / static_cast<double>(with_gt) : 0.0;
+  }
+  c.recall_at_1 = c.recall_at_n[0];
+  c.recall_at_5 = c.recall_at_n[4];
+  c.recall_at_10 = c.recall_at_n[9];
+
+  std::mt19937_64 rng(0x5eedc4a9ceULL);
+  std::vector<std::pair<double, bool>> preds(p_true.size());
+  for (size_t round = 0; round < kChanceRounds; ++round) {
+    for (size_t i = 0; i < p_true.size(); ++i) {
+      const double d = unitDraw(rng);
+      preds[i] = {d, unitDraw(rng) < p_true[i]};
+    }
+    const CurveSummary s = summarize(preds, with_gt);
+    c.auc += s.auc / kChanceRounds;
+    c.r_at_100p += s.r_at_100p / kChanceRounds;
+    c.max_f1 += s.max_f1 / kChanceRounds;
+    c.extended_precision += s.extended_precision / kChanceRounds;
+  }
+  return c;
 }
 
 }  // namespace
@@ -89,44 +211,54 @@ double prAuc(const std::vector<PrPoint>& curve) {
   return area;
 }
 
+size_t maxSoftOnlyRefs(const datasets::GroundTruth& gt) {
+  size_t most = 0;
+  for (size_t q = 0; q < gt.numQueries(); ++q) {
+    const auto query = static_cast<uint32_t>(q);
+    most = std::max(most, gt.refsOf(query).size() - gt.hardRefsOf(query).size());
+  }
+  return most;
+}
+
 double recallAtK(const std::vector<QueryMatches>& matches, const datasets::GroundTruth& gt,
                  size_t k) {
   checkMatches(matches, gt);
-  return recallAtKChecked(matches, gt, k);
+  if (k == 0) return 0.0;
+  if (k <= kMaxRankN) return recallWithin(scoreQueries(matches, gt), k);
+  size_t with_gt = 0;
+  size_t hits = 0;
+  for (const QueryMatches& qm : matches) {
+    if (!gt.hasRefBefore(qm.query, qm.ref_end)) continue;
+    ++with_gt;
+    size_t rank = 0;
+    for (const matching::Match& m : qm.best) {
+      if (gt.isSoftOnly(qm.query, m.id)) continue;
+      if (rank++ == k) break;
+      if (gt.isHard(qm.query, m.id)) {
+        ++hits;
+        break;
+      }
+    }
+  }
+  return ratio(hits, with_gt);
 }
 
 RetrievalMetrics evaluateRetrieval(const std::vector<QueryMatches>& matches,
-                                   const datasets::GroundTruth& gt, double threshold) {
+                                   const datasets::GroundTruth& gt, double threshold, size_t ranks) {
   if (std::isnan(threshold)) throwConfig("retrieval threshold: NaN");
   checkMatches(matches, gt);
+  const std::vector<QueryScore> scores = scoreQueries(matches, gt);
 
   RetrievalMetrics r;
   r.threshold = threshold;
-
-  // (best distance, best is a true pair) of every query with candidates.
+  // (best distance, best is a hard pair) of every query with a candidate.
   std::vector<std::pair<double, bool>> preds;
-  for (const QueryMatches& qm : matches) {
-    if (reachable(qm, gt)) ++r.queries_with_gt;
-    if (qm.best.empty()) continue;
-    preds.emplace_back(qm.best[0].error, gt.contains(qm.query, qm.best[0].id));
+  for (const QueryScore& s : scores) {
+    if (s.reachable) ++r.queries_with_gt;
+    r.soft_matches += s.soft;
+    if (s.has_best) preds.emplace_back(s.best_error, s.best_true);
   }
   r.queries = preds.size();
-  std::sort(preds.begin(), preds.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-
-  size_t tp = 0;
-  size_t fp = 0;
-  for (size_t i = 0; i < preds.size();) {
-    const double d = preds[i].first;
-    for (; i < preds.size() && preds[i].first == d; ++i) (preds[i].second ? tp : fp)++;
-    PrPoint p{d, ratio(tp, tp + fp), ratio(tp, r.queries_with_gt)};
-    r.curve.push_back(p);
-    if (fp == 0) r.r_at_100p = std::max(r.r_at_100p, p.recall);
-    if (p.precision + p.recall > 0.0) {
-      r.max_f1 = std::max(r.max_f1, 2.0 * p.precision * p.recall / (p.precision + p.recall));
-    }
-  }
-  r.auc = prAuc(r.curve);
 
   size_t tp_at = 0;
   size_t fp_at = 0;
@@ -136,15 +268,34 @@ RetrievalMetrics evaluateRetrieval(const std::vector<QueryMatches>& matches,
   r.precision_at_threshold = ratio(tp_at, tp_at + fp_at);
   r.recall_at_threshold = ratio(tp_at, r.queries_with_gt);
 
-  r.recall_at_1 = recallAtKChecked(matches, gt, 1);
-  r.recall_at_5 = recallAtKChecked(matches, gt, 5);
-  r.recall_at_10 = recallAtKChecked(matches, gt, 10);
+  CurveSummary c = summarize(std::move(preds), r.queries_with_gt);
+  r.curve = std::move(c.curve);
+  r.auc = c.auc;
+  r.r_at_100p = c.r_at_100p;
+  r.max_f1 = c.max_f1;
+  r.extended_precision = c.extended_precision;
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.recall_at_n.assign(kMaxRankN, nan);
+  r.precision_at_n.assign(kMaxRankN, nan);
+  for (size_t n = 1; n <= std::min(ranks, kMaxRankN); ++n) {
+    r.recall_at_n[n - 1] = recallWithin(scores, n);
+    double precision = 0.0;
+    for (const QueryScore& s : scores) {
+      if (s.reachable) precision += static_cast<double>(s.hits_within[n - 1]) / static_cast<double>(n);
+    }
+    r.precision_at_n[n - 1] = r.queries_with_gt ? precision / static_cast<double>(r.queries_with_gt) : 0.0;
+  }
+  r.recall_at_1 = r.recall_at_n[0];
+  r.recall_at_5 = r.recall_at_n[4];
+  r.recall_at_10 = r.recall_at_n[9];
+  r.chance = retrievalChance(matches, scores, gt, r.queries_with_gt);
   return r;
 }
 
 LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
                                  const datasets::GroundTruth& gt, size_t min_gap,
-                                 std::vector<LoopClaim>* claims) {
+                                 std::vector<LoopClaim>* claims, size_t reference_frames) {
   // Frames ascend; a frame may be missing (skipped as undecodable), and a
   // missing frame is neither expected nor assigned to any template.
   size_t n = 0;  // frames 0..n-1 (the largest frame, even if out of order)
@@ -155,55 +306,62 @@ LearningMetrics evaluateLearning(const std::vector<LearningEvent>& events,
                " queries and " + std::to_string(gt.numRefs()) + " refs");
   }
 
-  constexpr uint32_t kNone = UINT32_MAX;
   std::unordered_map<uint32_t, uint32_t> created;  // template id -> frame that created it
-  std::vector<uint32_t> assigned(n, kNone);        // frame -> template id
   LearningMetrics m;
+  double chance_tp = 0.0;      // expected true claims if each claim named a random eligible frame's template
+  double chance_scored = 0.0;  // expected claims not set aside as soft
   for (size_t i = 0; i < events.size(); ++i) {
     const LearningEvent& e = events[i];
-    const size_t t = e.frame;
     const std::string where = "learning event " + std::to_string(i);
     if (i > 0 && e.frame <= events[i - 1].frame) {
       throwInput(where + ": frame " + std::to_string(e.frame) + " does not follow frame " +
                  std::to_string(events[i - 1].frame));
     }
+    const uint32_t t = e.frame;
     // Refs r < ref_end lie more than min_gap frames before t.
     const uint32_t ref_end = t > min_gap ? static_cast<uint32_t>(t - min_gap) : 0;
-    if (e.blank()) {  // no visual input: never a claim, but a missed loop if one was due
-      if (gt.hasRefBefore(static_cast<uint32_t>(t), ref_end)) ++m.expected;
-      continue;
-    }
-    assigned[t] = e.template_id;
+    const bool reference = t < reference_frames;
+    if (!reference && gt.hasRefBefore(t, ref_end)) ++m.expected;
+    if (e.blank()) continue;  // no visual input: never a claim, but a missed loop if one was due
     const auto it = created.find(e.template_id);
     if (e.is_new) {
       if (it != created.end()) {
         throwInput(where + ": new template " + std::to_string(e.template_id) +
                    " already created at frame " + std::to_string(it->second));
       }
-      created.emplace(e.template_id, e.frame);
-    } else if (it == created.end()) {
-      throwInput(where + ": matches unknown template " + std::to_string(e.template_id));
+      created.emplace(e.template_id, t);
+      continue;
     }
+    if (it == created.end()) throwInput(where + ": matches unknown template " + std::to_string(e.template_id));
+    const uint32_t made_by = it->second;
+    if (t - made_by <= min_gap) continue;  // within the gap: no claim
 
-    const auto frame = static_cast<uint32_t>(t);
-    if (gt.hasRefBefore(frame, ref_end)) ++m.expected;
-    if (e.is_new || t - it->second <= min_gap) continue;  // no claim
-
-    bool correct = false;
-    for (uint32_t r : gt.refsOf(frame)) {
-      if (r >= ref_end) break;
-      if (assigned[r] == e.template_id) {
-        correct = true;
-        break;
+    ClaimVerdict verdict = ClaimVerdict::kFalse;
+    if (reference) {
+      verdict = ClaimVerdict::kReference;
+      ++m.reference_claims;
+    } else {
+      if (gt.isHard(t, made_by)) {
+        verdict = ClaimVerdict::kTrue;
+        ++m.tp;
+      } else if (gt.isSoftOnly(t, made_by)) {
+        verdict = ClaimVerdict::kSoft;
+        ++m.soft_claims;
+      } else {
+        ++m.fp;
       }
+      const Eligible el = eligiblePairs(gt, t, ref_end);
+      chance_tp += ratio(el.hard, ref_end);
+      chance_scored += 1.0 - ratio(el.soft_only, ref_end);
     }
-    (correct ? m.tp : m.fp)++;
-    if (claims) claims->push_back({frame, e.template_id, it->second, correct});
+    if (claims) claims->push_back({t, e.template_id, made_by, verdict});
   }
-  // A true claim always has a reachable pair, so it is one of the expected frames.
+  // A true claim always has a reachable hard pair, so it is one of the expected frames.
   m.fn = m.expected - m.tp;
   m.precision = ratio(m.tp, m.tp + m.fp);
   m.recall = ratio(m.tp, m.expected);
+  m.chance_precision = chance_scored > 0.0 ? chance_tp / chance_scored : 0.0;
+  m.chance_recall = m.expected ? chance_tp / static_cast<double>(m.expected) : 0.0;
   m.templates = created.size();
   return m;
 }

@@ -195,6 +195,32 @@ cv::Mat3b renderPrCurves(const std::vector<Curve>& curves, const PlotSize& size)
   return img;
 }
 
+cv::Mat3b renderRecallAtN(const std::vector<RecallCurve>& curves, const PlotSize& size) {
+  checkSize(size, "recall@N plot");
+  cv::Mat3b img(size.height, size.width, cv::Vec3b(255, 255, 255));
+  Axes axes(img, 1.0, static_cast<double>(kMaxRankN), 0.0, 1.0);
+  axes.draw(niceStep(kMaxRankN - 1, 8), 0.1, "N (matches per query)", "recall@N");
+  const auto line = [&](const std::vector<double>& values, const cv::Scalar& colour, int thickness) {
+    std::vector<cv::Point> poly;
+    for (size_t n = 0; n < values.size() && std::isfinite(values[n]); ++n) {
+      poly.push_back(axes.toPixel(static_cast<double>(n + 1), values[n]));
+    }
+    cv::polylines(img, poly, false, colour, thickness, cv::LINE_AA);
+  };
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  for (size_t c = 0; c < curves.size(); ++c) {
+    line(curves[c].recall, curveColour(c), 2);
+    legend.emplace_back(curves[c].label, curveColour(c));
+  }
+  if (!curves.empty()) {
+    const cv::Scalar grey(150, 150, 150);
+    line(curves.front().chance, grey, 1);
+    legend.emplace_back("chance (random ranking)", grey);
+  }
+  drawLegend(img, axes.area(), legend, false, false);
+  return img;
+}
+
 cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,
                           const PlotSize& size) {
   checkSize(size, "templates plot");

@@ -33,6 +33,18 @@ struct PlotSize {
 /// legend of label and AUC. Each curve starts at (0, its first precision).
 cv::Mat3b renderPrCurves(const std::vector<Curve>& curves, const PlotSize& size = {});
 
+/// One run's recall@N, N = 1..kMaxRankN (NaN where not computed), and a
+/// random ranking's on the same queries.
+struct RecallCurve {
+  std::string label;
+  std::vector<double> recall;
+  std::vector<double> chance;
+};
+
+/// recall@N against N for all runs in one plot, with the first run's chance
+/// curve in grey; each curve stops at its first NaN.
+cv::Mat3b renderRecallAtN(const std::vector<RecallCurve>& curves, const PlotSize& size = {});
+
 /// Template id against frame, one dot per frame; new templates and matches in
 /// two colours.
 cv::Mat3b renderTemplates(const std::vector<matching::LearningEvent>& events,

@@ -21,6 +21,7 @@ struct KnownPlot {
 };
 constexpr KnownPlot kKnownPlots[] = {
     {"pr.png", "precision-recall curves of the runs"},
+    {"recall_at_n.png", "recall@N of the runs, N = 1..25, and a random ranking's"},
     {"templates.png", "view-cell activity: template id against frame"},
     {"distance.png", "distance matrix: queries (rows) against references (columns)"},
     {"map.png", "experience map over the ground truth aligned to it"},

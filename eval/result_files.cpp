@@ -112,6 +112,18 @@ void writePrCsv(const std::vector<PrPoint>& curve, const std::filesystem::path& 
   writeFileAtomic(path, out);
 }
 
+void writeRecallAtNCsv(const RetrievalMetrics& m, const std::filesystem::path& path) {
+  const auto cell = [](const std::vector<double>& v, size_t i) {
+    return i < v.size() && std::isfinite(v[i]) ? formatNumber(v[i]) : std::string();
+  };
+  std::string out = "n,recall,precision,chance_recall,chance_precision\n";
+  for (size_t i = 0; i < kMaxRankN; ++i) {
+    out += std::to_string(i + 1) + ',' + cell(m.recall_at_n, i) + ',' + cell(m.precision_at_n, i) + ',' +
+           cell(m.chance.recall_at_n, i) + ',' + cell(m.chance.precision_at_n, i) + '\n';
+  }
+  writeFileAtomic(path, out);
+}
+
 void writeTemplatesCsv(const std::vector<LearningEvent>& events,
                        const std::filesystem::path& path) {
   std::string out = "frame,template,status,error\n";

@@ -32,6 +32,10 @@ void writeMatchesCsv(const std::vector<matching::QueryMatches>& matches,
                      const std::filesystem::path& path);
 /// `threshold,precision,recall`: one row per curve point.
 void writePrCsv(const std::vector<PrPoint>& curve, const std::filesystem::path& path);
+/// `n,recall,precision,chance_recall,chance_precision`: recall@N and
+/// precision@N for N = 1..kMaxRankN and a random ranking's; a value that was
+/// not computed (N above the matches kept) is empty.
+void writeRecallAtNCsv(const RetrievalMetrics& m, const std::filesystem::path& path);
 /// `frame,template,status,error`: status `new` or `matched`; error `inf` when
 /// the store was empty.
 void writeTemplatesCsv(const std::vector<matching::LearningEvent>& events,

@@ -40,24 +40,54 @@ Json badFramesJson(const std::vector<BadFrame>& bad_frames) {
 
 namespace {
 
+Json numbers(const std::vector<double>& values) {
+  Json out = Json::array();
+  for (double v : values) out.push_back(jsonNumber(v));
+  return out;
+}
+
+Json chanceJson(const RetrievalChance& c) {
+  return {{"auc", jsonNumber(c.auc)},
+          {"r_at_100p", jsonNumber(c.r_at_100p)},
+          {"max_f1", jsonNumber(c.max_f1)},
+          {"extended_precision", jsonNumber(c.extended_precision)},
+          {"recall_at_1", jsonNumber(c.recall_at_1)},
+          {"recall_at_5", jsonNumber(c.recall_at_5)},
+          {"recall_at_10", jsonNumber(c.recall_at_10)},
+          {"recall_at_n", numbers(c.recall_at_n)},
+          {"precision_at_n", numbers(c.precision_at_n)}};
+}
+
 Json retrievalJson(const RetrievalMetrics& m) {
   return {{"auc", jsonNumber(m.auc)},
           {"r_at_100p", jsonNumber(m.r_at_100p)},
           {"recall_at_1", jsonNumber(m.recall_at_1)},
           {"recall_at_5", jsonNumber(m.recall_at_5)},
           {"recall_at_10", jsonNumber(m.recall_at_10)},
+          {"recall_at_n", numbers(m.recall_at_n)},
+          {"precision_at_n", numbers(m.precision_at_n)},
+          {"extended_precision", jsonNumber(m.extended_precision)},
           {"max_f1", jsonNumber(m.max_f1)},
           {"threshold", jsonNumber(m.threshold)},
           {"precision_at_threshold", jsonNumber(m.precision_at_threshold)},
           {"recall_at_threshold", jsonNumber(m.recall_at_threshold)},
           {"queries", m.queries},
-          {"queries_with_gt", m.queries_with_gt}};
+          {"queries_with_gt", m.queries_with_gt},
+          {"soft_matches", m.soft_matches},
+          {"chance", chanceJson(m.chance)}};
 }
 
 Json learningJson(const LearningMetrics& m) {
-  return {{"expected", m.expected}, {"tp", m.tp},
-          {"fp", m.fp},             {"fn", m.fn},
-          {"precision", jsonNumber(m.precision)}, {"recall", jsonNumber(m.recall)},
+  return {{"expected", m.expected},
+          {"tp", m.tp},
+          {"fp", m.fp},
+          {"fn", m.fn},
+          {"soft_claims", m.soft_claims},
+          {"reference_claims", m.reference_claims},
+          {"precision", jsonNumber(m.precision)},
+          {"recall", jsonNumber(m.recall)},
+          {"chance_precision", jsonNumber(m.chance_precision)},
+          {"chance_recall", jsonNumber(m.chance_recall)},
           {"templates", m.templates}};
 }
 
@@ -77,19 +107,48 @@ double msPerFrame(const DescriptorResult& r) {
 std::string formatTable(const BenchmarkResult& result) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-28s %6s %7s %6s %6s %6s %6s %6s %9s %9s\n", "descriptor", "AUC",
+  std::snprintf(line, sizeof line, "%-28s %7s %6s %7s %6s %6s %6s %6s %6s %9s %9s\n", "descriptor", "queries", "AUC",
                 "R@100P", "R@1", "R@5", "TP", "FP", "FN", "templates", "ms/frame");
   out += line;
+  const DescriptorResult* first = nullptr;  // the first run that ran: its chance row
+  bool same_chance = true;
   for (const auto& r : result.runs) {
     if (!r.skipped.empty()) {
       std::snprintf(line, sizeof line, "%-28s skipped: %s\n", r.spec.label.c_str(), r.skipped.c_str());
     } else {
-      std::snprintf(line, sizeof line, "%-28s %6.3f %7.3f %6.3f %6.3f %6zu %6zu %6zu %9zu %9.3f\n",
-                    r.spec.label.c_str(), r.retrieval.auc, r.retrieval.r_at_100p,
+      std::snprintf(line, sizeof line, "%-28s %7zu %6.3f %7.3f %6.3f %6.3f %6zu %6zu %6zu %9zu %9.3f\n",
+                    r.spec.label.c_str(), r.retrieval.queries_with_gt, r.retrieval.auc, r.retrieval.r_at_100p,
                     r.retrieval.recall_at_1, r.retrieval.recall_at_5, r.learning.tp, r.learning.fp,
                     r.learning.fn, r.learning.templates, msPerFrame(r));
+      if (!first) first = &r;
+      same_chance = same_chance && r.retrieval.chance.auc == first->retrieval.chance.auc &&
+                    r.retrieval.chance.recall_at_1 == first->retrieval.chance.recall_at_1;
     }
     out += line;
+  }
+  if (first) {
+    const RetrievalChance& c = first->retrieval.chance;
+    std::snprintf(line, sizeof line, "%-28s %7s %6.3f %7.3f %6.3f %6.3f\n",
+                  same_chance ? "chance (random ranking)" : "chance (first run)", "", c.auc, c.r_at_100p,
+                  c.recall_at_1, c.recall_at_5);
+    out += line;
+  }
+  out += gapWarnings(result);
+  return out;
+}
+
+std::string gapWarnings(const BenchmarkResult& result) {
+  std::string out;
+  const size_t rows = result.gt_pairs + result.dropped_by_gap;
+  if (rows > 0 && 2 * result.dropped_by_gap > rows) {
+    out += "warning: --min-gap " + std::to_string(result.min_gap) + " drops " + std::to_string(result.dropped_by_gap) +
+           " of " + std::to_string(rows) + " ground-truth rows (pairs closer than the gap are never compared)\n";
+  }
+  for (const auto& r : result.runs) {
+    if (!r.skipped.empty() || r.retrieval.queries_with_gt >= kFewQueries) continue;
+    out += "warning: " + r.spec.label + " scores " + std::to_string(r.retrieval.queries_with_gt) +
+           " queries (fewer than " + std::to_string(kFewQueries) + "): its numbers say little; with --min-gap " +
+           std::to_string(result.min_gap) + ", try a smaller gap or more data\n";
   }
   return out;
 }
@@ -110,6 +169,8 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
       run["folder"] = nullptr;
     } else {
       run["folder"] = names[i];
+      run["queries"] = r.retrieval.queries_with_gt;
+      run["dropped_by_gap"] = result.dropped_by_gap;
       run["retrieval"] = retrievalJson(r.retrieval);
       run["learning"] = learningJson(r.learning);
       run["learning"]["blank_frames"] = r.blank_frames;
@@ -131,6 +192,7 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
 void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs::path& dir) {
   const auto names = folderNames(result);
   std::vector<Curve> curves;
+  std::vector<RecallCurve> recalls;
   bool top_done = false;
   for (size_t i = 0; i < result.runs.size(); ++i) {
     const auto& r = result.runs[i];
@@ -139,6 +201,7 @@ void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs
     makeFolder(sub);
     writeMatchesCsv(r.matches, sub / "matches.csv");
     writePrCsv(r.retrieval.curve, sub / "pr.csv");
+    writeRecallAtNCsv(r.retrieval, sub / "recall_at_n.csv");
     writeTemplatesCsv(r.events, sub / "templates.csv");
     const cv::Mat3b templates = renderTemplates(r.events);
     writePng(templates, sub / "templates.png");
@@ -153,8 +216,10 @@ void writeRunFolder(const BenchmarkResult& result, const Json& context, const fs
       top_done = true;
     }
     curves.push_back({r.spec.label, r.retrieval.curve, r.retrieval.auc});
+    recalls.push_back({r.spec.label, r.retrieval.recall_at_n, r.retrieval.chance.recall_at_n});
   }
   writePng(renderPrCurves(curves), dir / "pr.png");
+  writePng(renderRecallAtN(recalls), dir / "recall_at_n.png");
   writeFileAtomic(dir / "results.json", resultsJson(result, context).dump(2) + "\n");
 }
 

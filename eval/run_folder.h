@@ -11,17 +11,28 @@
 
 namespace ratvision::eval {
 
-/// The printed comparison table: descriptor, AUC, R@100P, R@1, R@5, learning
-/// TP/FP/FN, templates, ms per frame (describe + learning-mode matching).
+/// A run that scores fewer queries than this says so under its table.
+inline constexpr size_t kFewQueries = 20;
+
+/// The printed comparison table: descriptor, queries scored, AUC, R@100P,
+/// R@1, R@5, learning TP/FP/FN, templates, ms per frame (describe +
+/// learning-mode matching); then a chance row (a random ranking on the same
+/// queries) and gapWarnings.
 std::string formatTable(const BenchmarkResult& result);
+
+/// Warning lines naming --min-gap: when the gap drops more than half of the
+/// ground-truth rows, and for each run that scores fewer than kFewQueries
+/// queries. Empty when neither holds.
+std::string gapWarnings(const BenchmarkResult& result);
 
 /// results.json for a benchmark: `context` (dataset, configuration, command
 /// line, software versions) merged with the runs and their metrics.
 Json resultsJson(const BenchmarkResult& result, const Json& context);
 
 /// Writes the run folder: per descriptor run a subfolder with matches.csv,
-/// pr.csv, templates.csv, templates.png, distance.png; at the top pr.png
-/// (all curves), templates.png and distance.png (of the first run that ran)
+/// pr.csv, recall_at_n.csv, templates.csv, templates.png, distance.png; at
+/// the top pr.png and recall_at_n.png (all runs), templates.png and
+/// distance.png (of the first run that ran)
 /// and results.json, last, into `dir` (the temporary folder of a
 /// common::OutputFolder, which moves it into place).
 void writeRunFolder(const BenchmarkResult& result, const Json& context, const std::filesystem::path& dir);

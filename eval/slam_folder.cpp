@@ -22,12 +22,16 @@ std::vector<std::string> slamFolderNames(const std::vector<SlamRun>& runs) {
   return names;
 }
 
-Json loopClosureJson(size_t claims, size_t tp, size_t fp, double precision, double recall) {
-  return {{"loop_closures", claims},
-          {"lc_tp", tp},
-          {"lc_fp", fp},
-          {"lc_precision", jsonNumber(precision)},
-          {"lc_recall", jsonNumber(recall)}};
+Json loopClosureJson(const LearningMetrics& m) {
+  return {{"loop_closures", m.tp + m.fp + m.soft_claims},
+          {"lc_tp", m.tp},
+          {"lc_fp", m.fp},
+          {"lc_soft", m.soft_claims},
+          {"lc_precision", jsonNumber(m.precision)},
+          {"lc_recall", jsonNumber(m.recall)},
+          {"chance_precision", jsonNumber(m.chance_precision)},
+          {"chance_recall", jsonNumber(m.chance_recall)},
+          {"expected", m.expected}};
 }
 
 Json optionalNumber(const std::optional<double>& v) { return v ? jsonNumber(*v) : Json(nullptr); }
@@ -52,14 +56,27 @@ void writePosesCsv(const std::vector<FrameRecord>& frames, const fs::path& path)
   writeFileAtomic(path, out);
 }
 
+// loop_closures.csv's correct: 1 or 0; empty when the run has no ground
+// truth or the pair is soft only (neither true nor false).
+const char* claimCell(ClaimVerdict v, bool scored) {
+  if (!scored) return "";
+  switch (v) {
+    case ClaimVerdict::kTrue: return "1";
+    case ClaimVerdict::kFalse: return "0";
+    case ClaimVerdict::kSoft:
+    case ClaimVerdict::kReference: return "";
+  }
+  return "";
+}
+
 // loop_closures.csv: frame,experience,experience_frame,correct,distance_m,
-// one row per loop closure of the map; correct is empty when the run has no
-// ground truth, distance_m when it has no positions.
+// one row per loop closure of the map; correct as claimCell, distance_m
+// empty when the run has no positions.
 void writeLoopClosuresCsv(const MapMetrics& map, const fs::path& path) {
   std::string out = "frame,experience,experience_frame,correct,distance_m\n";
   for (const MapClaim& c : map.claims) {
     out += std::to_string(c.claim.frame) + ',' + std::to_string(c.claim.template_id) + ',' +
-           std::to_string(c.claim.template_frame) + ',' + (map.scored ? (c.claim.correct ? "1" : "0") : "") + ',' +
+           std::to_string(c.claim.template_frame) + ',' + claimCell(c.claim.verdict, map.scored) + ',' +
            (c.distance_m ? formatNumber(*c.distance_m) : std::string()) + '\n';
   }
   writeFileAtomic(path, out);
@@ -85,7 +102,7 @@ std::string formatSlamTable(const std::vector<SlamRun>& runs) {
     const std::string fe_p = r.front_end ? cell(r.front_end->precision, "%.3f") : "-";
     const std::string fe_r = r.front_end ? cell(r.front_end->recall, "%.3f") : "-";
     std::snprintf(line, sizeof line, "%-24s %-9s %7s %7s %7.3f %7.3f %11zu %8s %9.3f\n", r.label.c_str(),
-                  r.backend.c_str(), fe_p.c_str(), fe_r.c_str(), r.map.lc_precision, r.map.lc_recall,
+                  r.backend.c_str(), fe_p.c_str(), fe_r.c_str(), r.map.lc.precision, r.map.lc.recall,
                   r.map.experiences, cell(r.map.ate_rmse_m, "%.3f").c_str(),
                   r.backend_ms_per_frame + r.map_ms_per_frame);
     out += line;
@@ -99,10 +116,12 @@ Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context) {
   const auto names = slamFolderNames(runs);
   for (size_t i = 0; i < runs.size(); ++i) {
     const SlamRun& r = runs[i];
-    Json map = loopClosureJson(r.map.loop_closures, r.map.lc_tp, r.map.lc_fp, r.map.lc_precision, r.map.lc_recall);
-    map["expected"] = r.map.expected;
+    Json map = loopClosureJson(r.map.lc);
+    map["loop_closures"] = r.map.loop_closures;
     if (!r.map.scored) {
-      for (const char* k : {"lc_tp", "lc_fp", "lc_precision", "lc_recall", "expected"}) map[k] = nullptr;
+      for (const char* k : {"lc_tp", "lc_fp", "lc_soft", "lc_precision", "lc_recall", "chance_precision", "chance_recall",
+                            "expected"})
+        map[k] = nullptr;
     }
     map["loop_closure_links"] = r.map.loop_closure_links;
     map["experiences"] = r.map.experiences;
@@ -119,8 +138,7 @@ Json slamResultsJson(const std::vector<SlamRun>& runs, const Json& context) {
                              {"map_ms_per_frame", r.map_ms_per_frame}}}};
     if (r.front_end) {
       const LearningMetrics& f = *r.front_end;
-      run["front_end"] = loopClosureJson(f.tp + f.fp, f.tp, f.fp, f.precision, f.recall);
-      run["front_end"]["expected"] = f.expected;
+      run["front_end"] = loopClosureJson(f);
       run["front_end"]["templates"] = f.templates;
     } else {
       run["front_end"] = nullptr;

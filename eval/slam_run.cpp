@@ -187,12 +187,8 @@ MapMetrics evaluateMap(const SlamRun& run, const datasets::GroundTruth& gt, size
     }
     m.claims.push_back(mc);
   }
-  m.expected = lm.expected;
-  m.lc_tp = lm.tp;
-  m.lc_fp = lm.fp;
-  m.loop_closures = lm.tp + lm.fp;
-  m.lc_precision = lm.precision;
-  m.lc_recall = lm.recall;
+  m.lc = lm;
+  m.loop_closures = claims.size();
   m.loop_closure_links = static_cast<size_t>(
       std::count_if(run.frames.begin(), run.frames.end(), [](const FrameRecord& r) { return r.map.loop_closure; }));
   m.experiences = run.experiences.size();

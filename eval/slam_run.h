@@ -73,10 +73,10 @@ struct MapClaim {
 };
 
 struct MapMetrics {
-  size_t expected = 0;       // frames with a reachable ground-truth pair (as learning mode)
   size_t loop_closures = 0;  // claims: frames at an experience made more than min_gap frames earlier
-  size_t lc_tp = 0, lc_fp = 0;
-  double lc_precision = 0.0, lc_recall = 0.0;
+  /// The claims scored as learning mode scores templates: expected, TP, FP,
+  /// soft, precision, recall and their chance values (templates unused).
+  LearningMetrics lc;
   size_t loop_closure_links = 0;  // frames that moved the map to such an experience
   size_t experiences = 0, links = 0;
   std::optional<double> ate_rmse_m, ate_max_m;  // when ground-truth positions exist

@@ -143,9 +143,9 @@ void expectMetricsFromTheFiles(const Json& run,
   EXPECT_NEAR(jr["max_f1"].get<double>(), f1, 1e-12);
 
   // Learning: a frame claims a loop when it matches a template created more
-  // than `gap` frames earlier; the claim is true when a ground-truth ref
-  // before t - gap was assigned the same template.
-  std::map<size_t, size_t> created, assigned;
+  // than `gap` frames earlier; the claim is true when the frame that created
+  // the template is a ground-truth ref of the frame.
+  std::map<size_t, size_t> created;
   size_t expected = 0, tp = 0, fp = 0, fn = 0, templates = 0, blank = 0;
   for (const auto& row : csvRows(folder / "templates.csv")) {
     const size_t t = std::stoul(row[0]);
@@ -157,16 +157,14 @@ void expectMetricsFromTheFiles(const Json& run,
       continue;
     }
     const size_t id = std::stoul(row[1]);
-    assigned[t] = id;
     if (row[2] == "new") {
       created[id] = t;
       ++templates;
       fn += due;
       continue;
     }
-    bool claim = t - created.at(id) > gap, correct = false;
-    for (size_t r = 0; claim && r < refEnd(t); ++r)
-      correct = correct || (isTrue(t, r) && assigned.at(r) == id);
+    const bool claim = t - created.at(id) > gap;
+    const bool correct = claim && isTrue(t, created.at(id));
     if (claim) (correct ? tp : fp)++;
     fn += due && !correct;
   }

@@ -49,8 +49,8 @@ TEST(ReportCli, BenchAndSlamFoldersMakeOnePageWithTheTableAndEveryPlot) {
   std::multiset<std::string> expected;
   for (const auto& p : pngsOf(bench)) expected.insert(p);
   for (const auto& p : pngsOf(slam)) expected.insert(p);
-  EXPECT_EQ(expected.size(), 7u);
-  EXPECT_TRUE(expected.count("pr.png") && expected.count("intensity/distance.png") &&
+  EXPECT_EQ(expected.size(), 8u);
+  EXPECT_TRUE(expected.count("pr.png") && expected.count("recall_at_n.png") && expected.count("intensity/distance.png") &&
               expected.count("intensity-cuf/map.png"));
   EXPECT_EQ(imagesOf(html), expected);
   EXPECT_FALSE(has(html, "http://"));

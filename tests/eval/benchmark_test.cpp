@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -708,6 +709,25 @@ std::set<std::string> keysOf(const Json& j) {
   return out;
 }
 
+// A JSON array of numbers, null as NaN.
+std::vector<double> numbersOf(const Json& j) {
+  std::vector<double> out;
+  for (const Json& v : j) out.push_back(v.is_null() ? std::nan("") : v.get<double>());
+  return out;
+}
+
+// Equal element by element, NaN equal to NaN.
+void expectSameNumbers(const std::vector<double>& got, const std::vector<double>& want, const char* what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t i = 0; i < got.size(); ++i) {
+    if (std::isnan(want[i])) {
+      EXPECT_TRUE(std::isnan(got[i])) << what << " " << i;
+    } else {
+      EXPECT_EQ(got[i], want[i]) << what << " " << i;
+    }
+  }
+}
+
 // Every field of the "retrieval" and "learning" objects against the
 // DescriptorResult; the key sets are fixed, so a new field cannot go unchecked.
 void expectJsonEqualsMetrics(const Json& run, const DescriptorResult& r) {
@@ -719,34 +739,60 @@ void expectJsonEqualsMetrics(const Json& run, const DescriptorResult& r) {
                                    "recall_at_1",
                                    "recall_at_5",
                                    "recall_at_10",
+                                   "recall_at_n",
+                                   "precision_at_n",
+                                   "extended_precision",
                                    "max_f1",
                                    "threshold",
                                    "precision_at_threshold",
                                    "recall_at_threshold",
                                    "queries",
-                                   "queries_with_gt"}));
+                                   "queries_with_gt",
+                                   "soft_matches",
+                                   "chance"}));
   EXPECT_EQ(jr.at("auc").get<double>(), m.auc);
   EXPECT_EQ(jr.at("r_at_100p").get<double>(), m.r_at_100p);
   EXPECT_EQ(jr.at("recall_at_1").get<double>(), m.recall_at_1);
   EXPECT_EQ(jr.at("recall_at_5").get<double>(), m.recall_at_5);
   EXPECT_EQ(jr.at("recall_at_10").get<double>(), m.recall_at_10);
+  expectSameNumbers(numbersOf(jr.at("recall_at_n")), m.recall_at_n, "recall_at_n");
+  expectSameNumbers(numbersOf(jr.at("precision_at_n")), m.precision_at_n, "precision_at_n");
+  EXPECT_EQ(jr.at("extended_precision").get<double>(), m.extended_precision);
   EXPECT_EQ(jr.at("max_f1").get<double>(), m.max_f1);
   EXPECT_EQ(jr.at("threshold").get<double>(), m.threshold);
   EXPECT_EQ(jr.at("precision_at_threshold").get<double>(), m.precision_at_threshold);
   EXPECT_EQ(jr.at("recall_at_threshold").get<double>(), m.recall_at_threshold);
   EXPECT_EQ(jr.at("queries").get<size_t>(), m.queries);
   EXPECT_EQ(jr.at("queries_with_gt").get<size_t>(), m.queries_with_gt);
+  EXPECT_EQ(jr.at("soft_matches").get<size_t>(), m.soft_matches);
+  EXPECT_EQ(run.at("queries").get<size_t>(), m.queries_with_gt);
+  const Json& jc = jr.at("chance");
+  EXPECT_EQ(keysOf(jc), (std::set<std::string>{"auc", "r_at_100p", "max_f1", "extended_precision", "recall_at_1",
+                                               "recall_at_5", "recall_at_10", "recall_at_n", "precision_at_n"}));
+  EXPECT_EQ(jc.at("auc").get<double>(), m.chance.auc);
+  EXPECT_EQ(jc.at("r_at_100p").get<double>(), m.chance.r_at_100p);
+  EXPECT_EQ(jc.at("max_f1").get<double>(), m.chance.max_f1);
+  EXPECT_EQ(jc.at("extended_precision").get<double>(), m.chance.extended_precision);
+  EXPECT_EQ(jc.at("recall_at_1").get<double>(), m.chance.recall_at_1);
+  EXPECT_EQ(jc.at("recall_at_5").get<double>(), m.chance.recall_at_5);
+  EXPECT_EQ(jc.at("recall_at_10").get<double>(), m.chance.recall_at_10);
+  expectSameNumbers(numbersOf(jc.at("recall_at_n")), m.chance.recall_at_n, "chance recall_at_n");
+  expectSameNumbers(numbersOf(jc.at("precision_at_n")), m.chance.precision_at_n, "chance precision_at_n");
   const Json& jl = run.at("learning");
   const LearningMetrics& l = r.learning;
-  EXPECT_EQ(keysOf(jl),
-            (std::set<std::string>{
-                "expected", "tp", "fp", "fn", "precision", "recall", "templates", "blank_frames"}));
+  EXPECT_EQ(keysOf(jl), (std::set<std::string>{"expected", "tp", "fp", "fn", "soft_claims", "reference_claims",
+                                               "precision", "recall", "chance_precision", "chance_recall",
+                                               "templates", "blank_frames"}));
   EXPECT_EQ(jl.at("expected").get<size_t>(), l.expected);
   EXPECT_EQ(jl.at("tp").get<size_t>(), l.tp);
   EXPECT_EQ(jl.at("fp").get<size_t>(), l.fp);
   EXPECT_EQ(jl.at("fn").get<size_t>(), l.fn);
+  EXPECT_EQ(jl.at("soft_claims").get<size_t>(), l.soft_claims);
+  EXPECT_EQ(jl.at("reference_claims").get<size_t>(), l.reference_claims);
   EXPECT_EQ(jl.at("precision").get<double>(), l.precision);
   EXPECT_EQ(jl.at("recall").get<double>(), l.recall);
+  EXPECT_EQ(jl.at("chance_precision").get<double>(), l.chance_precision);
+  EXPECT_EQ(jl.at("chance_recall").get<double>(), l.chance_recall);
   EXPECT_EQ(jl.at("templates").get<size_t>(), l.templates);
   EXPECT_EQ(jl.at("blank_frames").get<size_t>(), r.blank_frames);
   const Json& jt = run.at("timings");
@@ -903,29 +949,52 @@ TEST(FormatTable, EachRowShowsItsRunsMetricsInTheHeaderOrder) {
   const BenchmarkResult res =
       runBenchmark({profileSpec(), wide}, c.posing(), optionsFor(StorePath::kExact));
   std::istringstream table(formatTable(res));
-  std::string header, row, skipped;
+  std::string header, row, skipped, chance, warning;
   std::getline(table, header);
   std::getline(table, row);
   std::getline(table, skipped);
+  std::getline(table, chance);
+  std::getline(table, warning);
   auto words = [](const std::string& s) {
     std::istringstream in(s);
     std::vector<std::string> w;
     for (std::string x; in >> x;) w.push_back(x);
     return w;
   };
-  EXPECT_EQ(
-      words(header),
-      (std::vector<std::string>{
-          "descriptor", "AUC", "R@100P", "R@1", "R@5", "TP", "FP", "FN", "templates", "ms/frame"}));
-  // 191/420 = 0.4548, 2/7 = 0.2857, 4/7 = 0.5714, 5/7 = 0.7143; TP 2, FP 2, FN 4, 11 templates.
+  EXPECT_EQ(words(header), (std::vector<std::string>{"descriptor", "queries", "AUC", "R@100P", "R@1", "R@5", "TP",
+                                                     "FP", "FN", "templates", "ms/frame"}));
+  // 7 queries with a true pair; 191/420 = 0.4548, 2/7 = 0.2857, 4/7 = 0.5714,
+  // 5/7 = 0.7143; TP 2, FP 2, FN 4, 11 templates.
   std::vector<std::string> w = words(row);
-  ASSERT_EQ(w.size(), 10u) << row;
+  ASSERT_EQ(w.size(), 11u) << row;
   w.pop_back();  // the time varies
-  EXPECT_EQ(w,
-            (std::vector<std::string>{
-                "profile", "0.455", "0.286", "0.571", "0.714", "2", "2", "4", "11"}));
+  EXPECT_EQ(w, (std::vector<std::string>{"profile", "7", "0.455", "0.286", "0.571", "0.714", "2", "2", "4", "11"}));
   EXPECT_EQ(skipped.rfind("wide", 0), 0u) << skipped;
   EXPECT_NE(skipped.find("skipped: "), std::string::npos) << skipped;
+  // The chance row: a random ranking's AUC, R@100P, R@1, R@5 on the same queries.
+  const RetrievalChance& rc = res.runs[0].retrieval.chance;
+  char want[128];
+  std::snprintf(want, sizeof want, "%.3f %.3f %.3f %.3f", rc.auc, rc.r_at_100p, rc.recall_at_1, rc.recall_at_5);
+  EXPECT_EQ(chance.rfind("chance (random ranking)", 0), 0u) << chance;
+  std::vector<std::string> cw = words(chance);
+  ASSERT_EQ(cw.size(), 7u) << chance;
+  EXPECT_EQ(cw[3] + " " + cw[4] + " " + cw[5] + " " + cw[6], want);
+  // Seven queries are too few to say much, and the table says so.
+  EXPECT_EQ(warning, "warning: profile scores 7 queries (fewer than 20): its numbers say little; with --min-gap 2, "
+                     "try a smaller gap or more data");
+}
+
+TEST(FormatTable, AGapThatDropsMostOfTheGroundTruthIsNamed) {
+  BenchmarkResult res;
+  res.min_gap = 50;
+  res.gt_pairs = 11;
+  res.dropped_by_gap = 217;
+  EXPECT_EQ(gapWarnings(res), "warning: --min-gap 50 drops 217 of 228 ground-truth rows (pairs closer than the gap "
+                              "are never compared)\n");
+  res.dropped_by_gap = 11;  // half: no warning
+  EXPECT_EQ(gapWarnings(res), "");
+  res.dropped_by_gap = 12;
+  EXPECT_NE(gapWarnings(res), "");
 }
 
 }  // namespace

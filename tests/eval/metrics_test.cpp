@@ -224,15 +224,17 @@ LearningEvent ev(uint32_t frame, uint32_t id, bool is_new) {
   return LearningEvent{frame, id, is_new, is_new && frame == 0 ? INFINITY : 0.5};
 }
 
-// min_gap 2. Templates (ids 10..14 so they need not be dense):
+// min_gap 2. Templates (ids 10..14 so they need not be dense); a claim is
+// judged by the frame that created its template:
 //   f0 new A   f1 new B   f2 B (created 1 frame ago: no claim)   f3 new C   f4 new D
-//   f5 A: claim, gt (5,0) is A's creator -> TP
-//   f6 B: claim, gt (6,2) only; 2 is a later frame of B -> TP
+//   f5 A: claim, gt (5,0) and 0 created A -> TP
+//   f6 B: claim, gt (6,2) only; frame 2 only matched B, frame 1 made it -> FP
 //   f7 C: claim, no gt -> FP
-//   f8 D: claim, gt (8,1) is B's -> FP, and 8 is expected -> FN
-//   f9 D: claim, gt (9,8) is D's but within the gap -> FP, 9 not expected
+//   f8 D: claim, gt (8,1) is B's creator, not D's -> FP, and 8 is expected -> FN
+//   f9 D: claim, gt (9,8) within the gap, (9,4) no pair -> FP, 9 not expected
 //   f10 new E  f11 E (within the gap: no claim), gt (11,5) reachable -> FN
 // gt (1,0) and (2,0): frames t <= min_gap, never expected (no unsigned wrap).
+// (The old "any frame of the template" rule made f6 a TP through frame 2.)
 TEST(EvaluateLearning, HandCountedClaims) {
   const uint32_t A = 10, B = 11, C = 12, D = 13, E = 14;
   const std::vector<LearningEvent> events = {ev(0, A, true),  ev(1, B, true),  ev(2, B, false),
@@ -244,22 +246,86 @@ TEST(EvaluateLearning, HandCountedClaims) {
            {1, 0}, {2, 0}, {5, 0}, {6, 2}, {8, 1}, {9, 8}, {11, 5}}) {
     gt.add(q, r);
   }
-  const LearningMetrics m = evaluateLearning(events, gt, 2);
+  std::vector<LoopClaim> claims;
+  const LearningMetrics m = evaluateLearning(events, gt, 2, &claims);
   EXPECT_EQ(m.expected, 4u);  // 5, 6, 8, 11
-  EXPECT_EQ(m.tp, 2u);        // 5, 6
-  EXPECT_EQ(m.fp, 3u);        // 7, 8, 9
-  EXPECT_EQ(m.fn, 2u);        // 8, 11
-  EXPECT_DOUBLE_EQ(m.precision, 0.4);
-  EXPECT_DOUBLE_EQ(m.recall, 0.5);
+  EXPECT_EQ(m.tp, 1u);        // 5
+  EXPECT_EQ(m.fp, 4u);        // 6, 7, 8, 9
+  EXPECT_EQ(m.fn, 3u);        // 6, 8, 11
+  EXPECT_DOUBLE_EQ(m.precision, 0.2);
+  EXPECT_DOUBLE_EQ(m.recall, 0.25);
   EXPECT_EQ(m.templates, 5u);
+  ASSERT_EQ(claims.size(), 5u);
+  EXPECT_EQ(claims[1].frame, 6u);
+  EXPECT_EQ(claims[1].template_frame, 1u);
+  EXPECT_EQ(claims[1].verdict, ClaimVerdict::kFalse);
+  // Chance: each claim on the template of a random frame among the eligible
+  // (frames 0..t-3): f5 1/3 ((5,0)), f6 1/4 ((6,2)), f7 0/5, f8 1/6
+  // ((8,1)), f9 0/7 ((9,8) lies within the gap).
+  const double chance_tp = 1.0 / 3 + 1.0 / 4 + 0.0 + 1.0 / 6 + 0.0;
+  EXPECT_NEAR(m.chance_precision, chance_tp / 5, 1e-12);
+  EXPECT_NEAR(m.chance_recall, chance_tp / 4, 1e-12);
 
-  // With no gap, f2 claims B (gt (2,0) is A's: FP) and f11 claims E (FP), f9 is TP
-  // via frame 8, and frames 1, 2, 9 become expected.
+  // With no gap, f2 claims B (made by 1; gt (2,0) is A's: FP), f9 claims D
+  // (made by 4; (9,8) is no help: FP) and f11 claims E (FP); frames 1, 2, 9
+  // become expected.
   const LearningMetrics g0 = evaluateLearning(events, gt, 0);
   EXPECT_EQ(g0.expected, 7u);
-  EXPECT_EQ(g0.tp, 3u);  // 5, 6, 9
-  EXPECT_EQ(g0.fp, 4u);  // 2, 7, 8, 11
-  EXPECT_EQ(g0.fn, 4u);  // 1, 2, 8, 11
+  EXPECT_EQ(g0.tp, 1u);  // 5
+  EXPECT_EQ(g0.fp, 6u);  // 2, 6, 7, 8, 9, 11
+  EXPECT_EQ(g0.fn, 6u);
+}
+
+TEST(EvaluateLearning, SoftPairsAreSetAsideAndCountForNothing) {
+  // gap 1. f0 new A, f1 new B, f2 new C, f3 A (claim, (3,0) hard: TP),
+  // f4 B (claim, (4,1) soft only: set aside), f5 C (claim, (5,2) soft, but
+  // (5,0) hard: frame 5 is expected, and its claim on C is set aside).
+  GroundTruth gt(6, 6);
+  gt.add(3, 0);
+  gt.add(4, 1, false);
+  gt.add(5, 2, false);
+  gt.add(5, 0);
+  const std::vector<LearningEvent> events = {ev(0, 0, true),  ev(1, 1, true),  ev(2, 2, true),
+                                             ev(3, 0, false), ev(4, 1, false), ev(5, 2, false)};
+  std::vector<LoopClaim> claims;
+  const LearningMetrics m = evaluateLearning(events, gt, 1, &claims);
+  EXPECT_EQ(m.tp, 1u);
+  EXPECT_EQ(m.fp, 0u);
+  EXPECT_EQ(m.soft_claims, 2u);
+  EXPECT_EQ(m.expected, 2u);  // 3 and 5; frame 4 has only a soft pair
+  EXPECT_EQ(m.fn, 1u);
+  EXPECT_DOUBLE_EQ(m.precision, 1.0);
+  EXPECT_DOUBLE_EQ(m.recall, 0.5);
+  ASSERT_EQ(claims.size(), 3u);
+  EXPECT_EQ(claims[1].verdict, ClaimVerdict::kSoft);
+  // Chance: f3 draws from 0..1 (1 hard of 2); f4 from 0..2 (none hard, 1
+  // soft); f5 from 0..3 (1 hard, 1 soft): tp 1/2 + 0 + 1/4 over scored
+  // claims (1 - 0) + (1 - 1/3) + (1 - 1/4).
+  EXPECT_NEAR(m.chance_precision, 0.75 / (1.0 + 2.0 / 3 + 0.75), 1e-12);
+  EXPECT_NEAR(m.chance_recall, 0.75 / 2, 1e-12);
+}
+
+TEST(EvaluateLearning, ReferenceTraversalClaimsAreCountedApart) {
+  // Two traversals of 3 frames as one sequence, gap 0: frames 0-2 the
+  // reference. f2 matches f0's template: a reference claim (the ground
+  // truth says nothing of reference pairs), neither TP nor FP. Query frames
+  // 3-5 revisit 0-2; f3 matches A (TP), f4 makes C, f5 matches C (made by
+  // f4: (5,4) is no pair, FP).
+  GroundTruth two(3, 3);
+  for (uint32_t q = 0; q < 3; ++q) two.add(q, q);
+  const GroundTruth gt = two.asOneSequence();
+  const std::vector<LearningEvent> events = {ev(0, 0, true),  ev(1, 1, true),  ev(2, 0, false),
+                                             ev(3, 0, false), ev(4, 2, true),  ev(5, 2, false)};
+  std::vector<LoopClaim> claims;
+  const LearningMetrics m = evaluateLearning(events, gt, 0, &claims, 3);
+  EXPECT_EQ(m.reference_claims, 1u);
+  EXPECT_EQ(m.tp, 1u);
+  EXPECT_EQ(m.fp, 1u);  // f5 on C, made by f4: (5,4) is no pair
+  EXPECT_EQ(m.expected, 3u);
+  ASSERT_EQ(claims.size(), 3u);
+  EXPECT_EQ(claims[0].verdict, ClaimVerdict::kReference);
+  // Without reference frames the same claim is a false positive.
+  EXPECT_EQ(evaluateLearning(events, gt, 0).fp, 2u);
 }
 
 TEST(EvaluateLearning, NoClaimsGivesZeroPrecision) {
@@ -312,10 +378,16 @@ TEST(EvaluateLearning, MatchesBruteForceOnRandomData) {
   for (int trial = 0; trial < 20; ++trial) {
     const uint32_t n = 300;
     const size_t gap = rng() % 20;
+    const uint32_t reference_frames = trial % 2 ? 0 : rng() % 100;
     GroundTruth gt(n, n);
+    std::set<std::pair<uint32_t, uint32_t>> hard, any;
     for (int i = 0; i < 600; ++i) {
       const uint32_t t = 1 + rng() % (n - 1);
-      gt.add(t, rng() % t);
+      const uint32_t r = rng() % t;
+      const bool is_hard = rng() % 3 != 0;
+      gt.add(t, r, is_hard);
+      any.insert({t, r});
+      if (is_hard) hard.insert({t, r});
     }
     std::vector<LearningEvent> events;
     std::vector<uint32_t> assigned, created_at;
@@ -327,27 +399,37 @@ TEST(EvaluateLearning, MatchesBruteForceOnRandomData) {
       events.push_back(ev(t, id, is_new));
       assigned.push_back(id);
     }
-    size_t expected = 0, tp = 0, fp = 0, fn = 0;
+    size_t expected = 0, tp = 0, fp = 0, fn = 0, soft = 0, reference = 0;
     for (uint32_t t = 0; t < n; ++t) {
       bool reach = false;
-      for (uint32_t r = 0; r < t; ++r) reach = reach || (t - r > gap && gt.contains(t, r));
+      for (uint32_t r = 0; r < t; ++r) reach = reach || (t - r > gap && hard.count({t, r}) && t >= reference_frames);
       expected += reach;
       const uint32_t k = assigned[t];
       if (events[t].is_new || t - created_at[k] <= gap) {
         fn += reach;  // a reachable loop with no claim is missed
         continue;
       }
-      bool ok = false;
-      for (uint32_t f = 0; f < t; ++f) {
-        ok = ok || (assigned[f] == k && t - f > gap && gt.contains(t, f));
+      if (t < reference_frames) {
+        ++reference;
+        continue;
       }
-      (ok ? tp : fp)++;
-      fn += reach && !ok;  // a false claim misses the loop too
+      const std::pair<uint32_t, uint32_t> pair{t, created_at[k]};
+      const bool ok = hard.count(pair) > 0;
+      if (ok) {
+        ++tp;
+      } else if (any.count(pair)) {
+        ++soft;
+      } else {
+        ++fp;
+      }
+      fn += reach && !ok;  // a false or soft claim misses the loop too
     }
-    const LearningMetrics m = evaluateLearning(events, gt, gap);
+    const LearningMetrics m = evaluateLearning(events, gt, gap, nullptr, reference_frames);
     EXPECT_EQ(m.expected, expected);
     EXPECT_EQ(m.tp, tp);
     EXPECT_EQ(m.fp, fp);
+    EXPECT_EQ(m.soft_claims, soft);
+    EXPECT_EQ(m.reference_claims, reference);
     EXPECT_EQ(m.fn, fn);  // counted frame by frame, not as expected - tp
     EXPECT_EQ(m.templates, created_at.size());
   }

@@ -110,24 +110,24 @@ TEST(MapMetrics, ExperiencesAreScoredAsTemplatesPerFrame) {
   gt.add(3, 0);
   gt.add(5, 1);
   const MapMetrics m = evaluateMap(run, gt, 2, nullptr);
-  EXPECT_EQ(m.expected, 2u);
+  EXPECT_EQ(m.lc.expected, 2u);
   EXPECT_EQ(m.loop_closures, 3u);
-  EXPECT_EQ(m.lc_tp, 2u);
-  EXPECT_EQ(m.lc_fp, 1u);
-  EXPECT_DOUBLE_EQ(m.lc_precision, 2.0 / 3.0);
-  EXPECT_DOUBLE_EQ(m.lc_recall, 1.0);
+  EXPECT_EQ(m.lc.tp, 2u);
+  EXPECT_EQ(m.lc.fp, 1u);
+  EXPECT_DOUBLE_EQ(m.lc.precision, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.lc.recall, 1.0);
   EXPECT_EQ(m.loop_closure_links, 2u);
   EXPECT_EQ(m.experiences, 3u);
   EXPECT_EQ(m.links, 4u);
   // The claims themselves, for loop_closures.csv.
   ASSERT_EQ(m.claims.size(), 3u);
   const uint32_t want[3][3] = {{3, 0, 0}, {4, 0, 0}, {5, 1, 1}};  // frame, experience, its frame
-  const bool correct[3] = {true, false, true};
+  const ClaimVerdict verdict[3] = {ClaimVerdict::kTrue, ClaimVerdict::kFalse, ClaimVerdict::kTrue};
   for (size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(m.claims[i].claim.frame, want[i][0]) << i;
     EXPECT_EQ(m.claims[i].claim.template_id, want[i][1]) << i;
     EXPECT_EQ(m.claims[i].claim.template_frame, want[i][2]) << i;
-    EXPECT_EQ(m.claims[i].claim.correct, correct[i]) << i;
+    EXPECT_EQ(m.claims[i].claim.verdict, verdict[i]) << i;
     EXPECT_FALSE(m.claims[i].distance_m) << i;  // no positions
   }
 }
@@ -148,7 +148,7 @@ TEST(MapMetrics, AClaimCarriesTheTrueDistanceBetweenItsFrames) {
   ASSERT_EQ(m.claims.size(), 1u);
   EXPECT_EQ(m.claims[0].claim.frame, 4u);
   EXPECT_EQ(m.claims[0].claim.template_frame, 0u);
-  EXPECT_FALSE(m.claims[0].claim.correct);
+  EXPECT_EQ(m.claims[0].claim.verdict, ClaimVerdict::kFalse);
   ASSERT_TRUE(m.claims[0].distance_m);
   EXPECT_DOUBLE_EQ(*m.claims[0].distance_m, 5.0);
 }
@@ -160,9 +160,33 @@ TEST(MapMetrics, FramesBeforeTheFirstExperienceAreNoClaims) {
   datasets::GroundTruth gt(4, 4);
   gt.add(3, 0);
   const MapMetrics m = evaluateMap(run, gt, 1, nullptr);
-  EXPECT_EQ(m.expected, 1u);
+  EXPECT_EQ(m.lc.expected, 1u);
   EXPECT_EQ(m.loop_closures, 1u);  // frame 3 at e0 (made at 1, 3 - 1 > 1); (3, 1) is no pair
-  EXPECT_EQ(m.lc_tp, 0u);
+  EXPECT_EQ(m.lc.tp, 0u);
+}
+
+TEST(MapMetrics, AnExperienceIsJudgedByTheFrameThatMadeIt) {
+  // Experience 0 made at frame 0; frame 3 is at it too (no claim: within
+  // gap 1? no: 3 - 0 > 1, a claim, (3, 0) no pair: false). Frame 5 at e0:
+  // (5, 3) is a pair, but frame 3 did not make e0: the claim compares frame
+  // 5 with frame 0's place, and (5, 0) is no pair: false, not true.
+  SlamRun run;
+  run.frames = {at(0, 0, slam::MapAction::kCreate), at(1, 1, slam::MapAction::kCreate),
+                at(2, 1, slam::MapAction::kNone),   at(3, 0, slam::MapAction::kLink),
+                at(4, 1, slam::MapAction::kLink),   at(5, 0, slam::MapAction::kLink)};
+  datasets::GroundTruth gt(6, 6);
+  gt.add(5, 3);
+  gt.add(4, 1, false);  // soft only: frame 4's claim on e1 (made at 1) is set aside
+  const MapMetrics m = evaluateMap(run, gt, 1, nullptr);
+  ASSERT_EQ(m.claims.size(), 3u);
+  EXPECT_EQ(m.claims[0].claim.verdict, ClaimVerdict::kFalse);
+  EXPECT_EQ(m.claims[1].claim.verdict, ClaimVerdict::kSoft);
+  EXPECT_EQ(m.claims[2].claim.verdict, ClaimVerdict::kFalse);
+  EXPECT_EQ(m.lc.tp, 0u);
+  EXPECT_EQ(m.lc.fp, 2u);
+  EXPECT_EQ(m.lc.soft_claims, 1u);
+  EXPECT_EQ(m.lc.expected, 1u);  // frame 5; frame 4's only pair is soft
+  EXPECT_EQ(m.loop_closures, 3u);
 }
 
 }  // namespace
