@@ -56,7 +56,7 @@ struct TableArgs {
   std::vector<std::string> folders, rows, metrics;
   std::string columns, style = "plain", format = "markdown", out;
   int digits = -1;  // -1: the style's default
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, chance = false;
 };
 
 /// The data options of tune's held-out data: flags prefixed "eval-on-".

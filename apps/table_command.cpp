@@ -28,6 +28,8 @@ void addTableCommand(CLI::App& app, TableArgs& a) {
   c->add_option("--style", a.style, "plain, or paper: the FT-RatSLAM paper's Table 1 from bench learning mode")
       ->capture_default_str()
       ->check(CLI::IsMember({"plain", "paper"}));
+  c->add_flag("--chance", a.chance,
+              "Follow each metric that has one by its chance value (a random ranking on the same queries)");
   c->add_option("--format", a.format, "Output format")
       ->capture_default_str()
       ->check(CLI::IsMember({"markdown", "csv", "latex", "json"}));
@@ -44,6 +46,7 @@ int runTable(const TableArgs& a) {
   spec.columns = a.columns;
   spec.metrics = a.metrics;
   spec.paper = a.style == "paper";
+  spec.chance = a.chance;
   if (a.digits >= 0) spec.digits = a.digits;
   if (!a.out.empty()) {
     std::error_code ec;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include "common/error.h"
 #include "common/file_io.h"
@@ -26,43 +27,79 @@ struct MetricInfo {
   Better better;
 };
 constexpr Better kHi = Better::kHigher, kLo = Better::kLower, kNo = Better::kNone;
+// A count of false positives is never marked: a method that claims nothing
+// has the fewest (docs/tables.md, "Best values").
 constexpr MetricInfo kMetrics[] = {
+    {"queries", "queries", kNo},
     {"retrieval.auc", "AUC", kHi},
     {"retrieval.r_at_100p", "R@100P", kHi},
     {"retrieval.recall_at_1", "R@1", kHi},
     {"retrieval.recall_at_5", "R@5", kHi},
     {"retrieval.recall_at_10", "R@10", kHi},
     {"retrieval.max_f1", "max F1", kHi},
+    {"retrieval.extended_precision", "EP", kHi},
     {"retrieval.precision_at_threshold", "P@threshold", kHi},
     {"retrieval.recall_at_threshold", "R@threshold", kHi},
+    {"retrieval.soft_matches", "soft matches", kNo},
+    {"retrieval.chance.auc", "AUC chance", kNo},
+    {"retrieval.chance.r_at_100p", "R@100P chance", kNo},
+    {"retrieval.chance.recall_at_1", "R@1 chance", kNo},
+    {"retrieval.chance.recall_at_5", "R@5 chance", kNo},
+    {"retrieval.chance.recall_at_10", "R@10 chance", kNo},
+    {"retrieval.chance.max_f1", "max F1 chance", kNo},
+    {"retrieval.chance.extended_precision", "EP chance", kNo},
     {"learning.expected", "expected", kNo},
     {"learning.tp", "TP", kHi},
-    {"learning.fp", "FP", kLo},
+    {"learning.fp", "FP", kNo},
     {"learning.fn", "FN", kLo},
     {"learning.f1", "F1", kHi},
     {"learning.precision", "precision", kHi},
     {"learning.recall", "recall", kHi},
+    {"learning.soft_claims", "soft claims", kNo},
+    {"learning.reference_claims", "reference claims", kNo},
+    {"learning.chance_precision", "precision chance", kNo},
+    {"learning.chance_recall", "recall chance", kNo},
     {"learning.templates", "templates", kNo},
     {"timings.ms_per_frame", "ms/frame", kLo},
     {"front_end.expected", "expected", kNo},
     {"front_end.lc_tp", "FE TP", kHi},
-    {"front_end.lc_fp", "FE FP", kLo},
+    {"front_end.lc_fp", "FE FP", kNo},
     {"front_end.lc_precision", "FE P", kHi},
     {"front_end.lc_recall", "FE R", kHi},
+    {"front_end.chance_precision", "FE P chance", kNo},
+    {"front_end.chance_recall", "FE R chance", kNo},
     {"map.expected", "expected", kNo},
     {"map.lc_tp", "map TP", kHi},
-    {"map.lc_fp", "map FP", kLo},
+    {"map.lc_fp", "map FP", kNo},
     {"map.lc_precision", "map P", kHi},
     {"map.lc_recall", "map R", kHi},
+    {"map.chance_precision", "map P chance", kNo},
+    {"map.chance_recall", "map R chance", kNo},
     {"map.experiences", "experiences", kNo},
     {"map.ate_rmse_m", "ATE m", kLo},
     {"map.ate_max_m", "ATE max m", kLo},
     {"timings.backend_ms_per_frame", "backend ms/frame", kLo},
     {"timings.map_ms_per_frame", "map ms/frame", kLo},
 };
-const std::vector<std::string> kBenchMetrics = {"retrieval.auc",  "retrieval.r_at_100p", "retrieval.recall_at_1",
-                                                "learning.tp",    "learning.fp",         "learning.fn",
-                                                "learning.precision", "learning.recall"};
+// --chance: each metric that has a chance value is followed by it.
+constexpr std::pair<const char*, const char*> kChanceOf[] = {
+    {"retrieval.auc", "retrieval.chance.auc"},
+    {"retrieval.r_at_100p", "retrieval.chance.r_at_100p"},
+    {"retrieval.recall_at_1", "retrieval.chance.recall_at_1"},
+    {"retrieval.recall_at_5", "retrieval.chance.recall_at_5"},
+    {"retrieval.recall_at_10", "retrieval.chance.recall_at_10"},
+    {"retrieval.max_f1", "retrieval.chance.max_f1"},
+    {"retrieval.extended_precision", "retrieval.chance.extended_precision"},
+    {"learning.precision", "learning.chance_precision"},
+    {"learning.recall", "learning.chance_recall"},
+    {"front_end.lc_precision", "front_end.chance_precision"},
+    {"front_end.lc_recall", "front_end.chance_recall"},
+    {"map.lc_precision", "map.chance_precision"},
+    {"map.lc_recall", "map.chance_recall"},
+};
+const std::vector<std::string> kBenchMetrics = {"queries",     "retrieval.auc", "retrieval.r_at_100p",
+                                                "retrieval.recall_at_1", "learning.tp", "learning.fp",
+                                                "learning.fn", "learning.precision", "learning.recall"};
 const std::vector<std::string> kSlamMetrics = {"front_end.lc_precision", "front_end.lc_recall", "map.lc_tp",
                                                "map.lc_fp",  "map.lc_precision", "map.lc_recall", "map.ate_rmse_m"};
 // A tune folder's: those of its sweep's mode.
@@ -178,10 +215,21 @@ std::string datasetName(const Json& d) {
 }
 
 // A folder's dataset description as compared: without a slam run's choice
-// of odometry, which is method, not data.
+// of odometry, which is method, not data, and without the ground-truth
+// counts that depend on the min gap (runs of one dataset at two gaps are
+// told apart by buildTable).
 Json dataOf(Json dataset) {
   dataset.erase("odometry");
+  if (dataset.contains("ground_truth") && dataset["ground_truth"].is_object()) {
+    for (const char* k : {"pairs", "ignored_within_gap", "dropped_by_gap"}) dataset["ground_truth"].erase(k);
+  }
   return dataset;
+}
+
+// The min gap a run was scored with, as text ("" when not recorded).
+std::string gapOf(const TableRun& r) {
+  const Json* gap = atPath(r.context, "config.min_gap");
+  return gap && gap->is_number_integer() ? gap->dump() : "";
 }
 
 [[noreturn]] void incomplete(const fs::path& file, const std::string& what) {
@@ -273,8 +321,18 @@ std::vector<TableRun> readRunFolder(const fs::path& folder) {
   return runs;
 }
 
-Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
-  if (runs.empty()) throwConfig("no runs to tabulate");
+Table buildTable(const std::vector<TableRun>& input, const TableSpec& spec) {
+  if (input.empty()) throwConfig("no runs to tabulate");
+  // Runs of one dataset scored with different min gaps are different
+  // datasets to compare: "NAME (gap N)", unless the gap is a key already.
+  std::vector<TableRun> runs = input;
+  std::map<std::string, std::set<std::string>> gaps_of;
+  const bool gap_key = spec.columns == "config.min_gap" || std::count(spec.rows.begin(), spec.rows.end(), "config.min_gap");
+  for (const auto& r : runs)
+    if (!gap_key && !gapOf(r).empty()) gaps_of[r.dataset].insert(gapOf(r));
+  for (auto& r : runs) {
+    if (gaps_of[r.dataset].size() > 1 && !gapOf(r).empty()) r.dataset += " (gap " + gapOf(r) + ")";
+  }
   if (spec.paper && (!spec.rows.empty() || !spec.columns.empty() || !spec.metrics.empty()))
     throwConfig("--style paper fixes the rows (dataset, method) and metrics: drop --rows, --columns and --metrics");
   if (!spec.columns.empty() && std::count(spec.rows.begin(), spec.rows.end(), spec.columns))
@@ -338,6 +396,15 @@ Table buildTable(const std::vector<TableRun>& runs, const TableSpec& spec) {
       const Json* mode = r.command == "tune" ? atPath(r.context, "sweep.mode") : nullptr;
       if (mode) add(metrics, *mode == "learning" ? kTuneLearningMetrics : kTuneRetrievalMetrics);
     }
+  }
+  if (spec.chance) {
+    std::vector<std::string> with_chance;
+    for (const auto& m : metrics) {
+      with_chance.push_back(m);
+      for (const auto& [path, chance] : kChanceOf)
+        if (m == path) add(with_chance, {chance});
+    }
+    metrics = with_chance;
   }
   const bool dataset_key = std::count(keys.begin(), keys.end(), "dataset") > 0;
   if (!dataset_key && spec.columns != "dataset" && names.size() > 1) {

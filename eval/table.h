@@ -44,6 +44,7 @@ struct TableSpec {
   std::string columns;               // pivot key: one column per metric and value; "" = none
   std::vector<std::string> metrics;  // paths in a run entry: retrieval.auc, learning.tp, map.ate_rmse_m, ...
   bool paper = false;                // the FT-RatSLAM paper's Table 1 (fixes rows and metrics)
+  bool chance = false;               // each metric with a chance value followed by it (a random ranking's)
   std::optional<int> digits;         // decimals of non-integer metrics; default 3, the paper style 1
 };
 
@@ -68,7 +69,8 @@ struct Table {
   size_t key_columns = 0;  // the leading key columns
 };
 
-/// The table of `runs`. Throws a config error naming the key or metric that
+/// The table of `runs`. Runs of one dataset scored with different min
+/// gaps count as different datasets, "NAME (gap N)". Throws a config error naming the key or metric that
 /// no run has, a metric that is not a number, two runs that fall into one
 /// cell (naming both folders), or options that contradict the style; an
 /// input error naming the folder for mixed datasets where the table claims

@@ -33,7 +33,7 @@ TEST(TableCli, BenchAndSlamFoldersMakeOneMarkdownTableOfTheirRoundedNumbers) {
   EXPECT_EQ(r.err, "");
   // A header, the rule, one row per run (the descriptor is named after its config file).
   ASSERT_EQ(lines(r.out), 4u) << r.out;
-  EXPECT_TRUE(has(r.out, "| descriptor | backend |   AUC | R@100P |"));
+  EXPECT_TRUE(has(r.out, "| descriptor | backend | queries |   AUC | R@100P |"));
   EXPECT_TRUE(has(r.out, "| map TP | map FP | map P | map R | ATE m |\n"));
   const Json b = results(bench)["runs"][0], s = results(slam)["runs"][0];
   const std::string bench_row = r.out.substr(r.out.find("| intensity "));
@@ -42,7 +42,7 @@ TEST(TableCli, BenchAndSlamFoldersMakeOneMarkdownTableOfTheirRoundedNumbers) {
   // The bench run has no map and the slam run no retrieval: missing, not 0.
   EXPECT_TRUE(has(bench_row, "| –       |"));
   const std::string slam_row = r.out.substr(r.out.rfind("\n|  ", r.out.size() - 2) + 1);
-  EXPECT_TRUE(has(slam_row, "| cuf     |     – |      – |"));
+  EXPECT_TRUE(has(slam_row, "| cuf     |       – |     – |      – |"));
   EXPECT_TRUE(has(slam_row, fixed(s["map"]["ate_rmse_m"].get<double>(), 3) + " |\n"));
 
   // --digits and a chosen metric.

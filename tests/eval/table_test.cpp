@@ -69,10 +69,48 @@ TEST(Table, BestIsTheHighestOrLowestAndTiesAreAllMarked) {
   EXPECT_EQ(texts(t, 0), (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(bests(t, 1), (std::vector<bool>{false, false, false}));  // expected: no better way
   EXPECT_EQ(bests(t, 2), (std::vector<bool>{false, true, true}));    // TP: higher, a tie
-  EXPECT_EQ(bests(t, 3), (std::vector<bool>{true, true, false}));    // FP: lower, a tie
+  // FP is never marked: a method that claims nothing would win it.
+  EXPECT_EQ(bests(t, 3), (std::vector<bool>{false, false, false}));
   EXPECT_EQ(bests(t, 4), (std::vector<bool>{false, true, true}));    // FN: lower
   EXPECT_EQ(t.columns[2].header, "TP");
   EXPECT_TRUE(t.columns[2].integer);
+}
+
+TEST(Table, ChanceFollowsEachMetricThatHasOneAndIsNeverMarked) {
+  const Json chance = {{"auc", 0.01}, {"recall_at_1", 0.02}};
+  std::vector<TableRun> runs = {
+      benchRun("a", {{"tp", 3}, {"precision", 0.5}, {"chance_precision", 0.1}}, {{"auc", 0.9}, {"recall_at_1", 0.8}, {"chance", chance}}),
+      benchRun("b", {{"tp", 2}, {"precision", 0.4}, {"chance_precision", 0.3}}, {{"auc", 0.7}, {"recall_at_1", 0.6}, {"chance", chance}})};
+  TableSpec spec;
+  spec.metrics = {"retrieval.auc", "learning.tp", "learning.precision"};
+  spec.chance = true;
+  const Table t = buildTable(runs, spec);
+  ASSERT_EQ(t.columns.size(), 6u);
+  EXPECT_EQ(t.columns[1].header, "AUC");
+  EXPECT_EQ(t.columns[2].header, "AUC chance");
+  EXPECT_EQ(t.columns[3].header, "TP");  // no chance value
+  EXPECT_EQ(t.columns[5].header, "precision chance");
+  EXPECT_EQ(texts(t, 2), (std::vector<std::string>{"0.010", "0.010"}));
+  EXPECT_EQ(texts(t, 5), (std::vector<std::string>{"0.100", "0.300"}));
+  EXPECT_EQ(bests(t, 5), (std::vector<bool>{false, false}));
+  EXPECT_EQ(bests(t, 1), (std::vector<bool>{true, false}));
+  spec.chance = false;
+  EXPECT_EQ(buildTable(runs, spec).columns.size(), 4u);
+}
+
+TEST(Table, OneDatasetAtTwoMinGapsIsTwoDatasetsSideBySide) {
+  std::vector<TableRun> runs = {benchRun("a", {{"tp", 5}}), benchRun("b", {{"tp", 7}}), benchRun("a", {{"tp", 2}}),
+                                benchRun("b", {{"tp", 1}})};
+  runs[2].context["config"]["min_gap"] = 10;
+  runs[3].context["config"]["min_gap"] = 10;
+  runs[2].folder = runs[3].folder = "runs/gap10";
+  TableSpec spec;
+  spec.metrics = {"learning.tp"};
+  const Table t = buildTable(runs, spec);
+  // dataset becomes a row key: the name with its gap; best within each.
+  EXPECT_EQ(formatCsv(t), "dataset,descriptor,TP\nsynthetic 160x120 (gap 50),a,5\nsynthetic 160x120 (gap 50),b,7\n"
+                          "synthetic 160x120 (gap 10),a,2\nsynthetic 160x120 (gap 10),b,1\n");
+  EXPECT_EQ(bests(t, 2), (std::vector<bool>{false, true, true, false}));
 }
 
 TEST(Table, RoundingFollowsDigitsAndBestComparesWhatIsShown) {
@@ -199,10 +237,10 @@ TEST(Table, PaperStyleHasTheColumnsOfTheFtRatSlamTable) {
   spec.paper = true;
   const Table t = buildTable(runs, spec);
   EXPECT_EQ(formatMarkdown(t),
-            "| Dataset | Method            | Expected loop closures |    TP |    FP |    FN | Precision |    Recall |\n"
-            "|:--------|:------------------|-----------------------:|------:|------:|------:|----------:|----------:|\n"
-            "| scene1  | intensity_profile |                     11 |     2 |    12 |     9 |     14.3% |     18.2% |\n"
-            "|         | ft_profile        |                     11 | **3** | **1** | **8** | **75.0%** | **27.3%** |\n");
+            "| Dataset | Method            | Expected loop closures |    TP |  FP |    FN | Precision |    Recall |\n"
+            "|:--------|:------------------|-----------------------:|------:|----:|------:|----------:|----------:|\n"
+            "| scene1  | intensity_profile |                     11 |     2 |  12 |     9 |     14.3% |     18.2% |\n"
+            "|         | ft_profile        |                     11 | **3** |   1 | **8** | **75.0%** | **27.3%** |\n");
   EXPECT_EQ(formatCsv(t),
             "Dataset,Method,Expected loop closures,TP,FP,FN,Precision,Recall\n"
             "scene1,intensity_profile,11,2,12,9,14.3,18.2\nscene1,ft_profile,11,3,1,8,75.0,27.3\n");
@@ -460,9 +498,10 @@ TEST(Table, BenchAndTuneFoldersOfOneDatasetMakeOneTableOtherDataIsRefused) {
             "intensity_profile,,,0.500\ntrial-1,1,0.05,0.875\ntrial-0,0,0.02,0.750\n");
   // The default metrics: bench's, then the tune ones bench has not.
   const Table d = buildTable(runs, {});
-  ASSERT_EQ(d.columns.size(), 12u);
-  EXPECT_EQ(d.columns[3].header, "AUC");
-  EXPECT_EQ(d.columns[11].header, "max F1");
+  ASSERT_EQ(d.columns.size(), 13u);
+  EXPECT_EQ(d.columns[3].header, "queries");
+  EXPECT_EQ(d.columns[4].header, "AUC");
+  EXPECT_EQ(d.columns[12].header, "max F1");
 
   // Another world in a table that names no dataset; one name for other data.
   std::vector<TableRun> other = runs;
