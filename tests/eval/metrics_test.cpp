@@ -435,5 +435,236 @@ TEST(EvaluateLearning, MatchesBruteForceOnRandomData) {
   }
 }
 
+TEST(EvaluateRetrieval, SoftOnlyMatchesAreSetAsideFromTheRanking) {
+  // 3 queries x 6 refs; hard pairs (q, 2q), soft (0,1) and (1,3).
+  //   q0: 1 @0.1 (soft, set aside), 0 @0.2 (hard): its best is a true 0 @0.2
+  //   q1: 3 @0.1 (soft), 5 @0.3 (no pair): its best is a false 5 @0.3; 2 at rank 2
+  //   q2: 4 @0.4 (hard)
+  GroundTruth gt(3, 6);
+  for (uint32_t q = 0; q < 3; ++q) gt.add(q, 2 * q);
+  gt.add(0, 1, false);
+  gt.add(1, 3, false);
+  const std::vector<QueryMatches> ms = {qm(0, 6, {{1, 0.1}, {0, 0.2}}), qm(1, 6, {{3, 0.1}, {5, 0.3}, {2, 0.35}}),
+                                        qm(2, 6, {{4, 0.4}})};
+  const RetrievalMetrics m = evaluateRetrieval(ms, gt, 0.25, 2);
+  EXPECT_EQ(m.soft_matches, 2u);
+  EXPECT_EQ(m.queries, 3u);
+  EXPECT_EQ(m.queries_with_gt, 3u);
+  ASSERT_EQ(m.curve.size(), 3u);  // 0.2 (1,0), 0.3 (1,1), 0.4 (2,1)
+  EXPECT_DOUBLE_EQ(m.curve[0].threshold, 0.2);
+  EXPECT_DOUBLE_EQ(m.curve[1].precision, 0.5);
+  EXPECT_DOUBLE_EQ(m.curve[2].recall, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(m.recall_at_1, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(m.recall_at_n[1], 1.0);  // q1's hard ref is second once the soft one is set aside
+  EXPECT_TRUE(std::isnan(m.recall_at_5));    // only 2 ranks kept
+  EXPECT_DOUBLE_EQ(m.precision_at_n[0], 2.0 / 3);
+  EXPECT_DOUBLE_EQ(m.precision_at_n[1], (0.5 + 0.5 + 0.5) / 3);
+  EXPECT_DOUBLE_EQ(m.precision_at_threshold, 1.0);  // q0 at 0.2 only
+  // EP: precision at the lowest recall (1) plus R@100P (1/3), halved.
+  EXPECT_DOUBLE_EQ(m.extended_precision, (1.0 + 1.0 / 3) / 2);
+  EXPECT_EQ(maxSoftOnlyRefs(gt), 1u);
+  // Without the soft marks, q0 and q1 would be true at 0.1.
+  GroundTruth all_hard(3, 6);
+  for (uint32_t q = 0; q < 3; ++q) all_hard.add(q, 2 * q);
+  all_hard.add(0, 1);
+  all_hard.add(1, 3);
+  EXPECT_DOUBLE_EQ(evaluateRetrieval(ms, all_hard, 0.25).recall_at_1, 1.0);
+}
+
+TEST(EvaluateRetrieval, ChanceRecallIsExactAndTheCurvesChanceIsSeeded) {
+  // q0: 10 eligible refs, 1 hard: chance R@N = N/10. q1: 10 refs, 2 hard, 2
+  // soft: a random ranking of the 8 non-soft refs: R@1 = 2/8, R@2 = 1 -
+  // (6/8)(5/7) = 13/28. q2: no pair, not in the recall's denominator.
+  GroundTruth gt(3, 10);
+  gt.add(0, 3);
+  gt.add(1, 4);
+  gt.add(1, 5);
+  gt.add(1, 6, false);
+  gt.add(1, 7, false);
+  const std::vector<QueryMatches> ms = {qm(0, 10, {{3, 0.1}}), qm(1, 10, {{0, 0.2}}), qm(2, 10, {{0, 0.3}})};
+  const RetrievalMetrics m = evaluateRetrieval(ms, gt, 1.0);
+  EXPECT_DOUBLE_EQ(m.chance.recall_at_1, (0.1 + 0.25) / 2);
+  EXPECT_DOUBLE_EQ(m.chance.recall_at_n[1], (0.2 + 13.0 / 28) / 2);
+  EXPECT_DOUBLE_EQ(m.chance.recall_at_10, 1.0);  // every ref drawn
+  EXPECT_DOUBLE_EQ(m.chance.precision_at_n[3], (0.1 + 0.25) / 2);
+  // The curve's chance: a mean of seeded random rankings, the same every
+  // time, and between nothing and the best possible.
+  const RetrievalMetrics again = evaluateRetrieval(ms, gt, 1.0);
+  EXPECT_EQ(m.chance.auc, again.chance.auc);
+  EXPECT_GT(m.chance.auc, 0.0);
+  EXPECT_LT(m.chance.auc, 0.5);
+}
+
+TEST(EvaluateRetrieval, ARandomRankingScoresAtChance) {
+  // 400 queries x 200 refs, one hard ref each; matches ranked at random.
+  std::mt19937 rng(5);
+  const uint32_t nq = 400, nr = 200;
+  GroundTruth gt(nq, nr);
+  for (uint32_t q = 0; q < nq; ++q) gt.add(q, q % nr);
+  std::vector<QueryMatches> ms;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (uint32_t q = 0; q < nq; ++q) {
+    std::vector<uint32_t> refs(nr);
+    for (uint32_t r = 0; r < nr; ++r) refs[r] = r;
+    std::shuffle(refs.begin(), refs.end(), rng);
+    std::vector<std::pair<uint32_t, double>> best;
+    double d = u(rng);
+    for (size_t i = 0; i < kMaxRankN; ++i) best.push_back({refs[i], d += 1e-6});
+    ms.push_back(qm(q, nr, best));
+  }
+  const RetrievalMetrics m = evaluateRetrieval(ms, gt, 0.5);
+  EXPECT_NEAR(m.chance.recall_at_1, 1.0 / nr, 1e-15);
+  EXPECT_NEAR(m.recall_at_1, m.chance.recall_at_1, 0.01);
+  EXPECT_NEAR(m.recall_at_n[24], m.chance.recall_at_n[24], 0.04);
+  EXPECT_NEAR(m.auc, m.chance.auc, 0.005);
+}
+
+// VPR_Tutorial (stschubert/VPR_Tutorial, evaluation/metrics.py) in this
+// test's own loops: similarities S[ref][query] (higher is more similar),
+// boolean hard and soft matrices. Cells only in the soft matrix take the
+// lowest similarity of S. createPR(matching='single', n_thresh) takes each
+// query's most similar ref and sweeps n_thresh thresholds evenly from the
+// largest to the smallest similarity of S, starting the curve at (R 0, P 1);
+// AUC is the trapezoid over (R, P); recallAt100precision the largest R with
+// P 1; recallAtK keeps the queries with a hard ref and asks whether one of
+// the K most similar refs is hard.
+struct VprTutorial {
+  std::vector<std::vector<double>> s;      // [ref][query]
+  std::vector<std::vector<bool>> hard, soft;
+
+  std::vector<std::vector<double>> softSetAside() const {
+    double low = s[0][0];
+    for (const auto& row : s)
+      for (double v : row) low = std::min(low, v);
+    auto out = s;
+    for (size_t r = 0; r < s.size(); ++r)
+      for (size_t q = 0; q < s[r].size(); ++q)
+        if (soft[r][q] && !hard[r][q]) out[r][q] = low;
+    return out;
+  }
+  void pr(int n_thresh, std::vector<double>& precision, std::vector<double>& recall) const {
+    const auto m = softSetAside();
+    const size_t nr = m.size(), nq = m[0].size();
+    std::vector<double> best(nq);
+    std::vector<bool> correct(nq);
+    size_t positives = 0;
+    for (size_t q = 0; q < nq; ++q) {
+      size_t arg = 0;
+      bool any = false;
+      for (size_t r = 0; r < nr; ++r) {
+        if (m[r][q] > m[arg][q]) arg = r;  // the first of equal maxima, as argmax
+        any = any || hard[r][q];
+      }
+      best[q] = m[arg][q];
+      correct[q] = hard[arg][q];
+      positives += any;
+    }
+    const double hi = *std::max_element(best.begin(), best.end());
+    const double lo = *std::min_element(best.begin(), best.end());
+    precision = {1.0};
+    recall = {0.0};
+    for (int i = 0; i < n_thresh; ++i) {
+      const double t = hi + (lo - hi) * i / (n_thresh - 1);
+      size_t tp = 0, fp = 0;
+      for (size_t q = 0; q < nq; ++q)
+        if (best[q] >= t) (correct[q] ? tp : fp)++;
+      precision.push_back(double(tp) / double(tp + fp));
+      recall.push_back(double(tp) / double(positives));
+    }
+  }
+  double recallAtK(size_t k) const {
+    const auto m = softSetAside();
+    size_t queries = 0, hits = 0;
+    for (size_t q = 0; q < m[0].size(); ++q) {
+      std::vector<size_t> order;
+      bool any = false;
+      for (size_t r = 0; r < m.size(); ++r) {
+        order.push_back(r);
+        any = any || hard[r][q];
+      }
+      if (!any) continue;
+      ++queries;
+      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return m[a][q] > m[b][q]; });
+      bool hit = false;
+      for (size_t i = 0; i < k; ++i) hit = hit || hard[order[i]][q];
+      hits += hit;
+    }
+    return double(hits) / double(queries);
+  }
+};
+
+TEST(EvaluateRetrieval, AgreesWithVprTutorialsDefinitions) {
+  // Integer similarities 0..99, distinct within each query, with 0 and 99
+  // present: VPR_Tutorial's 100 thresholds are then 99, 98, ..., 0, every
+  // distinct best value, and its curve has our points (and repeats).
+  std::mt19937 rng(3);
+  const size_t nr = 60, nq = 80;
+  VprTutorial v;
+  v.s.assign(nr, std::vector<double>(nq));
+  v.hard.assign(nr, std::vector<bool>(nq, false));
+  v.soft.assign(nr, std::vector<bool>(nq, false));
+  std::vector<int> values(100);
+  for (int i = 0; i < 100; ++i) values[i] = i;
+  for (size_t q = 0; q < nq; ++q) {
+    std::shuffle(values.begin(), values.end(), rng);
+    if (q == 0) {  // S's extremes, 99 and 0, in query 0
+      std::iter_swap(values.begin(), std::find(values.begin(), values.end(), 99));
+      std::iter_swap(values.begin() + 1, std::find(values.begin(), values.end(), 0));
+    }
+    for (size_t r = 0; r < nr; ++r) v.s[r][q] = values[r];
+    if (q >= 70) continue;  // queries without ground truth
+    const size_t h = q % nr;
+    v.hard[h][q] = true;
+    for (size_t d : {1u, 2u}) {
+      if (h + d < nr) v.soft[h + d][q] = true;
+      if (h >= d) v.soft[h - d][q] = true;
+    }
+    v.soft[h][q] = true;
+    if (q % 2 == 0) {  // half the queries find their place: the hard ref most similar
+      size_t top = 0;
+      for (size_t r = 0; r < nr; ++r)
+        if (v.s[r][q] > v.s[top][q]) top = r;
+      std::swap(v.s[top][q], v.s[h][q]);
+    }
+  }
+  // Ours: distance 99 - S, every ref ranked, soft pairs as the hard column 0.
+  GroundTruth gt(nq, nr);
+  std::vector<QueryMatches> ms;
+  for (size_t q = 0; q < nq; ++q) {
+    std::vector<std::pair<uint32_t, double>> best;
+    for (size_t r = 0; r < nr; ++r) {
+      best.push_back({static_cast<uint32_t>(r), 99.0 - v.s[r][q]});
+      if (v.hard[r][q] || v.soft[r][q]) gt.add(static_cast<uint32_t>(q), static_cast<uint32_t>(r), v.hard[r][q]);
+    }
+    std::sort(best.begin(), best.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    ms.push_back(qm(static_cast<uint32_t>(q), nr, best));
+  }
+  const RetrievalMetrics m = evaluateRetrieval(ms, gt, 10.0);
+
+  std::vector<double> p, r;
+  v.pr(100, p, r);
+  // R@100P: equal.
+  double r100 = 0.0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (p[i] == 1.0) r100 = std::max(r100, r[i]);
+  EXPECT_DOUBLE_EQ(m.r_at_100p, r100);
+  // Every point of ours is on their curve.
+  for (const PrPoint& pt : m.curve) {
+    bool found = false;
+    for (size_t i = 0; i < p.size(); ++i) found = found || (p[i] == pt.precision && r[i] == pt.recall);
+    EXPECT_TRUE(found) << pt.threshold;
+  }
+  // AUC: theirs starts at (0, 1), ours at (0, first precision); the one
+  // difference is the first trapezoid's top: 0.5 * r1 * (1 - p1).
+  double auc = 0.0;
+  for (size_t i = 1; i < p.size(); ++i) auc += (r[i] - r[i - 1]) * (p[i] + p[i - 1]) / 2;
+  const PrPoint& first = m.curve.front();
+  EXPECT_NEAR(auc, m.auc + 0.5 * first.recall * (1.0 - first.precision), 1e-12);
+  EXPECT_LT(first.precision, 1.0);  // the difference is tested, not zero
+  // recall@K: equal for every K.
+  for (size_t k = 1; k <= kMaxRankN; ++k) EXPECT_DOUBLE_EQ(m.recall_at_n[k - 1], v.recallAtK(k)) << k;
+  EXPECT_GT(m.soft_matches, 0u);
+}
+
 }  // namespace
 }  // namespace ratvision::eval
