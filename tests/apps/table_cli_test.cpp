@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/apps/cli_support.h"
+#include "tests/support/shared_data.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -229,6 +230,43 @@ TEST(TableCli, TuneFolderGivesOneRowPerTrialWithTheNumbersOfItsLog) {
   const Result e = run("table " + empty.string());
   EXPECT_EQ(e.status, 4);
   EXPECT_EQ(e.err, "ratvision: error: " + empty.string() + ": no finished trial in trials.jsonl\n");
+}
+
+// Degenerate configs on real data (Nordland summer/winter): one template for
+// everything and a new template every frame score at chance in learning
+// mode, and the paper table never marks either best against the
+// single-image SeqSLAM preset.
+TEST(TableCli, DegenerateConfigsOnRealDataScoreAtChanceAndAreNeverBest) {
+  const fs::path data = sharedData("nordland-64x32");
+  RATVISION_REQUIRE_SHARED_DATA(data);
+  const fs::path one = config("one_template.json",
+                              R"({"descriptor": "intensity_profile", "options": {"vt_match_threshold": 1e6}})");
+  const fs::path every = config("every_frame.json",
+                                R"({"descriptor": "intensity_profile", "options": {"vt_match_threshold": 0}})");
+  const std::string posing = " --quiet --ref " + (data / "summer").string() + " --query " + (data / "winter").string() +
+                             " --gt " + (data / "ground_truth.csv").string();
+  const fs::path a = fresh("degenerate_one"), b = fresh("degenerate_every"), c = fresh("degenerate_seqslam");
+  ASSERT_EQ(run("bench" + posing + " --config " + one.string() + " --out " + a.string()).status, 0);
+  ASSERT_EQ(run("bench" + posing + " --config " + every.string() + " --out " + b.string()).status, 0);
+  ASSERT_EQ(run("bench" + posing + " --preset milford2012_seqslam --out " + c.string()).status, 0);
+  const Json l1 = results(a)["runs"][0]["learning"], l2 = results(b)["runs"][0]["learning"];
+  EXPECT_EQ(l1["templates"].get<int>(), 1);
+  EXPECT_EQ(l2["tp"].get<int>() + l2["fp"].get<int>(), 0);  // no claim at all
+  // One template: every query frame claims frame 0's place. At chance (the
+  // old "any frame of the template" rule gave recall 1.0 and precision 0.5).
+  const double p = l1["precision"].get<double>(), r = l1["recall"].get<double>();
+  EXPECT_LT(p, 3 * l1["chance_precision"].get<double>()) << p;
+  EXPECT_LT(r, 3 * l1["chance_recall"].get<double>()) << r;
+  EXPECT_LT(r, 0.01);
+  // The summer traversal's own claims are counted apart, not as false positives.
+  EXPECT_GT(l1["reference_claims"].get<int>(), 1000);
+  EXPECT_LT(l1["fp"].get<int>(), 1200);
+  const Result t = run("table " + a.string() + " " + b.string() + " " + c.string() + " --style paper --format json");
+  ASSERT_EQ(t.status, 0) << t.err;
+  const Json table = Json::parse(t.out);
+  ASSERT_EQ(table["rows"].size(), 3u) << t.out;
+  for (size_t row : {0u, 1u})
+    for (const auto& best : table["best"][row]) EXPECT_FALSE(best.get<bool>()) << t.out;
 }
 
 }  // namespace

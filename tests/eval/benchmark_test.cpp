@@ -238,6 +238,22 @@ TEST(RunBenchmark, TwoTraversalsMetricsEqualTheHandCount) {
   }
 }
 
+TEST(RunBenchmark, TheStoreKeepsKMatchesBesidesTheSoftOnes) {
+  // (2, 2) soft only: Q2's nearest R2 is set aside, its hard R3 (rank 2)
+  // becomes its best. With --k 1 the store is asked for 1 + 1 matches.
+  TwoTraversals c;
+  c.gt.add(2, 2, false);
+  BenchmarkOptions o = optionsFor(StorePath::kExact);
+  o.top_k = 1;
+  const BenchmarkResult res = runBenchmark({profileSpec()}, c.posing(), o);
+  const DescriptorResult& r = res.runs[0];
+  EXPECT_EQ(ids(r.matches[2]), (std::vector<uint32_t>{2, 3}));
+  EXPECT_EQ(r.matches[0].best.size(), 2u);
+  EXPECT_EQ(r.retrieval.soft_matches, 1u);
+  EXPECT_DOUBLE_EQ(r.retrieval.recall_at_1, 5.0 / 7);  // Q0 Q1 Q2 Q5 Q7
+  EXPECT_TRUE(std::isnan(r.retrieval.recall_at_5));  // one rank kept
+}
+
 TEST(RunBenchmark, DistanceMatrixIsKeptUpToMaxMatrixFramesQueriesAndRefs) {
   // 8 queries x 8 refs: kept with a limit of 8, dropped with 7; the matches
   // are the same either way.
