@@ -1,5 +1,6 @@
 #include "apps/data_options.h"
 
+#include <cctype>
 #include <cstdio>
 #include <ctime>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include "apps/console.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "datasets/gt_formats.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
 #include "matching/sad_kernels.h"
@@ -38,6 +40,69 @@ std::pair<size_t, size_t> frameSpan(const DataArgs& a, size_t n) {
   return {*begin, *end};
 }
 
+// What --gt FILE is for two traversals, by its extension (docs/ground-truth.md).
+enum class GtFormat { kMatchList, kNpz, kDbStruct };
+GtFormat gtFormat(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".npz") return GtFormat::kNpz;
+  if (ext == ".mat" || ext == ".db") return GtFormat::kDbStruct;
+  return GtFormat::kMatchList;
+}
+
+std::vector<std::string> locations(const datasets::Sequence& s) {
+  std::vector<std::string> out(s.size());
+  for (size_t i = 0; i < s.size(); ++i) out[i] = s.frameLocation(i);
+  return out;
+}
+std::vector<std::string> names(const datasets::Sequence& s) {
+  std::vector<std::string> out(s.size());
+  for (size_t i = 0; i < s.size(); ++i) out[i] = s.frameName(i);
+  return out;
+}
+
+// Pairs from positions; none is an input error naming where the positions came from.
+datasets::GroundTruth nearPairs(const std::vector<Pose2>& queries, const std::vector<Pose2>& refs, double radius,
+                                const std::string& from) {
+  datasets::GroundTruth gt = datasets::pairsWithinRadius(queries, refs, radius);
+  if (gt.numPairs() == 0) throwInput(from + ": no query is within " + std::to_string(radius) + " m of a reference");
+  return gt;
+}
+
+// Two traversals' ground truth and its results.json description.
+std::pair<datasets::GroundTruth, Json> traversalGroundTruth(const DataArgs& a, const datasets::Sequence& ref,
+                                                            const datasets::Sequence& query) {
+  const double radius = a.gt_radius < 0 ? datasets::kFieldRadius : a.gt_radius;
+  if (!a.berton.empty()) {
+    const auto refs = datasets::utmFromBertonNames(locations(ref));
+    const auto queries = datasets::utmFromBertonNames(locations(query));
+    return {nearPairs(queries, refs, radius, a.berton),
+            {{"from", "berton_utm"}, {"dir", a.berton}, {"radius_m", radius}}};
+  }
+  if (!a.gt_positions_ref.empty()) {
+    const auto t = datasets::loadTraversalPositions(a.gt_positions_ref, ref.size(), a.gt_positions_query, query.size());
+    return {nearPairs(t.queries, t.refs, radius, a.gt_positions_ref + " and " + a.gt_positions_query),
+            {{"from", "positions"},
+             {"ref_file", a.gt_positions_ref},
+             {"query_file", a.gt_positions_query},
+             {"units", t.lat_lon ? "degrees" : "metres"},
+             {"radius_m", radius}}};
+  }
+  switch (gtFormat(a.gt)) {
+    case GtFormat::kNpz:
+      return {datasets::loadVprTutorialNpz(a.gt, query.size(), ref.size()), {{"from", "vpr_tutorial_npz"}, {"file", a.gt}}};
+    case GtFormat::kDbStruct: {
+      datasets::DbStructInfo info;
+      auto gt = datasets::loadDbStruct(a.gt, names(ref), names(query), a.gt_radius, &info);
+      return {std::move(gt),
+              {{"from", "matlab_dbstruct"}, {"file", a.gt}, {"radius_m", info.radius},
+               {"images_matched_by", info.matched_by_name ? "name" : "order"}}};
+    }
+    case GtFormat::kMatchList: break;
+  }
+  return {datasets::loadMatchList(a.gt, query.size(), ref.size()), {{"from", "match_list"}, {"file", a.gt}}};
+}
+
 }  // namespace
 
 void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
@@ -45,13 +110,19 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
   if (two_traversals) {
     c->add_option(p + "ref", a.ref, "Reference traversal: image folder (needs --query and --gt)");
     c->add_option(p + "query", a.query, "Query traversal: image folder, matched against all references");
+    c->add_option(p + "berton", a.berton, "Berton's layout: DIR/database and DIR/queries, @utm_east@utm_north@ names (sets the ground truth)");
   }
   c->add_option(p + "images", a.images, "One sequence: image folder, each frame matched against its past");
   c->add_option(p + "video", a.video, "One sequence from a video file");
-  c->add_option(p + "gt", a.gt, two_traversals ? "Ground-truth match list CSV query,ref[,hard] (0-based)"
+  c->add_option(p + "gt", a.gt, two_traversals ? "Ground truth: match list CSV query,ref[,hard] (0-based), VPR_Tutorial .npz or dbStruct .mat"
                                                : "Ground-truth match list CSV later,earlier[,hard] (0-based)");
   c->add_option(p + "gt-positions", a.gt_positions, "Ground-truth positions CSV frame,x,y[,theta] (one sequence)");
-  c->add_option(p + "gt-radius", a.gt_radius, "Revisit radius for positions, metres (default 1.0; synthetic 0.5)")
+  if (two_traversals) {
+    c->add_option(p + "gt-positions-ref", a.gt_positions_ref, "Reference positions CSV frame,x,y (metres) or frame,lat,lon (degrees)");
+    c->add_option(p + "gt-positions-query", a.gt_positions_query, "Query positions CSV, as --gt-positions-ref");
+  }
+  c->add_option(p + "gt-radius", a.gt_radius,
+                "Radius of a true pair, metres (default 1.0 for one sequence, 25 for two traversals; synthetic 0.5)")
       ->check(positiveNumber(1e6));
   c->add_option(p + "gt-heading-deg", a.gt_heading_deg, "Revisit heading tolerance when theta is known, degrees (-1 = ignore)")
       ->capture_default_str()
@@ -70,22 +141,42 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
 }
 
 bool givesSource(const DataArgs& a) {
-  return !a.ref.empty() || !a.query.empty() || !a.images.empty() || !a.video.empty() || !a.synth_config.empty();
+  return !a.ref.empty() || !a.query.empty() || !a.berton.empty() || !a.images.empty() || !a.video.empty() || !a.synth_config.empty();
 }
 
 datasets::SynthOptions checkDataArgs(const DataArgs& a) {
   // Messages name the flags as given: "--" + prefix + name.
   auto f = [&](const char* name) { return "--" + a.prefix + name; };
-  const bool two = !a.ref.empty() || !a.query.empty();
+  const bool berton = !a.berton.empty();
+  const bool two = !a.ref.empty() || !a.query.empty() || berton;
   const bool one = !a.images.empty() || !a.video.empty();
-  if (two && (a.ref.empty() || a.query.empty())) throwConfig(f("ref") + " and " + f("query") + " go together");
+  const bool two_positions = !a.gt_positions_ref.empty() || !a.gt_positions_query.empty();
+  if (berton && (!a.ref.empty() || !a.query.empty()))
+    throwConfig(f("berton") + " sets the reference and query folders (DIR/database, DIR/queries); leave out " + f("ref") + "/" + f("query"));
+  if (berton && (!a.gt.empty() || two_positions || !a.gt_positions.empty()))
+    throwConfig(f("berton") + " reads the ground truth from the file names; leave out " + f("gt") + " and " + f("gt-positions") + "*");
+  if (two && !berton && (a.ref.empty() || a.query.empty())) throwConfig(f("ref") + " and " + f("query") + " go together");
+  if (two_positions && (a.gt_positions_ref.empty() || a.gt_positions_query.empty()))
+    throwConfig(f("gt-positions-ref") + " and " + f("gt-positions-query") + " go together");
+  if (two_positions && !two)
+    throwConfig(f("gt-positions-ref") + "/" + f("gt-positions-query") + " are for two traversals (" + f("ref") + "/" + f("query") +
+                "); use " + f("gt-positions") + " for one sequence");
+  if (two_positions && !a.gt.empty()) throwConfig("give " + f("gt") + " or " + f("gt-positions-ref") + "/" + f("gt-positions-query") + ", not both");
+  if (two && !a.gt.empty() && a.gt_radius >= 0 && gtFormat(a.gt) != GtFormat::kDbStruct)
+    throwConfig(f("gt-radius") + " applies to positions, dbStruct (.mat) and " + f("berton") + "; " + f("gt") + " '" + abbreviate(a.gt) +
+                "' lists the pairs");
+  if (one && !a.gt.empty() && gtFormat(a.gt) != GtFormat::kMatchList)
+    throwConfig(f("gt") + " '" + abbreviate(a.gt) + "': .npz and .mat ground truth are for two traversals (" + f("ref") + "/" + f("query") + ")");
   if (two && one) throwConfig("give either " + f("ref") + "/" + f("query") + " or " + f("images") + "/" + f("video") + ", not both");
   if (!a.images.empty() && !a.video.empty()) throwConfig("give " + f("images") + " or " + f("video") + ", not both");
   const bool synthetic = !two && !one;
-  if (!synthetic && a.gt.empty() && a.gt_positions.empty())
-    throwConfig("real data needs ground truth: " + f("gt") + " FILE or " + f("gt-positions") + " FILE");
+  if (!synthetic && !berton && a.gt.empty() && a.gt_positions.empty() && !two_positions)
+    throwConfig("real data needs ground truth: " + f("gt") + " FILE or " + f("gt-positions") + " FILE" +
+                (two ? " (two traversals: " + f("gt-positions-ref") + " and " + f("gt-positions-query") + ")" : ""));
   if (!a.gt.empty() && !a.gt_positions.empty()) throwConfig("give " + f("gt") + " or " + f("gt-positions") + ", not both");
-  if (two && !a.gt_positions.empty()) throwConfig(f("gt-positions") + " works for one sequence; use " + f("gt") + " for two traversals");
+  if (two && !a.gt_positions.empty())
+    throwConfig(f("gt-positions") + " works for one sequence; use " + f("gt") + " or " + f("gt-positions-ref") + "/" + f("gt-positions-query") +
+                " for two traversals");
   if (synthetic && (!a.gt.empty() || !a.gt_positions.empty()))
     throwConfig(f("gt") + " needs data: " + f("ref") + "/" + f("query") + ", " + f("images") + " or " + f("video"));
   if (!synthetic && !a.synth_config.empty()) throwConfig(f("synth-config") + " applies to the built-in synthetic data only");
@@ -117,7 +208,7 @@ FileGroundTruth fileGroundTruth(const DataArgs& a, size_t num_frames, bool quiet
 
 LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool quiet, const char* command) {
   LoadedData d;
-  const bool two = !a.ref.empty();
+  const bool two = !a.ref.empty() || !a.berton.empty();
   d.synthetic = !two && a.images.empty() && a.video.empty();
   Json& dataset = d.dataset;
   if (d.synthetic) {
@@ -131,13 +222,13 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
                {"synthetic", optionsToJson(so)},
                {"ground_truth", {{"from", "poses"}, {"radius_m", radius}, {"heading_deg", a.gt_heading_deg}}}};
   } else if (two) {
-    d.ref = datasets::openImageFolder(a.ref, a.max_pixels);
-    d.query = datasets::openImageFolder(a.query, a.max_pixels);
-    d.gt = datasets::loadMatchList(a.gt, d.query->size(), d.ref->size());
-    dataset = {{"posing", "two_traversals"},
-               {"ref", a.ref},
-               {"query", a.query},
-               {"ground_truth", {{"from", "match_list"}, {"file", a.gt}}}};
+    const std::string ref = a.berton.empty() ? a.ref : (std::filesystem::path(a.berton) / "database").string();
+    const std::string query = a.berton.empty() ? a.query : (std::filesystem::path(a.berton) / "queries").string();
+    d.ref = datasets::openImageFolder(ref, a.max_pixels);
+    d.query = datasets::openImageFolder(query, a.max_pixels);
+    auto [gt, description] = traversalGroundTruth(a, *d.ref, *d.query);
+    d.gt = std::move(gt);
+    dataset = {{"posing", "two_traversals"}, {"ref", ref}, {"query", query}, {"ground_truth", description}};
   } else {
     d.ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
                              : datasets::openImageFolder(a.images, a.max_pixels);

@@ -26,7 +26,9 @@ namespace ratvision::apps {
 struct DataArgs {
   std::string ref, query, images, video;
   std::string gt, gt_positions;
-  double gt_radius = -1.0;       // metres; -1 = 1.0 for files, 0.5 for the synthetic world
+  std::string berton;                               // Berton's layout: DIR/database, DIR/queries, @utm@ names
+  std::string gt_positions_ref, gt_positions_query;  // two traversals' positions CSVs
+  double gt_radius = -1.0;  // metres; -1 = 1.0 for one sequence's positions, 25 for two traversals, 0.5 synthetic
   double gt_heading_deg = 45.0;  // heading tolerance when poses carry theta; -1 = ignore
   std::string synth_config;
   size_t min_gap = 50;

@@ -37,3 +37,9 @@ ratvision_add_test(report_browser_test SOURCES report_browser_test.cpp DEPS open
 target_compile_definitions(report_browser_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(report_browser_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(report_browser_test ratvision)
+
+ratvision_add_test(gt_formats_cli_test SOURCES gt_formats_cli_test.cpp
+  DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::LIBZIP PkgConfig::MATIO)
+target_compile_definitions(gt_formats_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(gt_formats_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(gt_formats_cli_test ratvision)
