@@ -29,7 +29,8 @@ class Sequence {
 };
 
 /// Images (png, jpg, jpeg, pgm, ppm, bmp, tif) of a folder in natural sort
-/// order ("img2" before "img10"), each read with readImage(path, max_pixels)
+/// order ("img2" before "img10"; names that are all integers sort by value, as
+/// VPR-Bench's int(stem) does: docs/ground-truth.md), each read with readImage(path, max_pixels)
 /// when asked for. Throws an input error when the folder is missing, cannot
 /// be listed or has no images, or when an entry's status cannot be read (a
 /// symlink loop or a dangling symlink), naming that entry.

@@ -3,8 +3,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -33,6 +38,40 @@ TEST(NaturalLess, OrdersDigitRunsByValue) {
   EXPECT_TRUE(naturalLess("img2", "img02"));  // equal value: fewer zeros first
   EXPECT_FALSE(naturalLess("img2", "img2"));
   EXPECT_TRUE(naturalLess("img", "img1"));
+}
+
+// VPR-Bench orders a folder by int(name.split('.')[0]): for names whose stems
+// are all integers, the natural order is that order (docs/ground-truth.md).
+TEST(NaturalLess, IntegerStemsSortByValueAsVprBenchDoes) {
+  std::mt19937 rng(6);
+  std::vector<std::pair<long, std::string>> files;
+  std::set<long> used;
+  while (files.size() < 300) {
+    const long v = static_cast<long>(rng() % 200000);
+    if (!used.insert(v).second) continue;
+    std::string stem = std::to_string(v);
+    if (rng() % 3 == 0) stem = std::string(6 - std::min<size_t>(stem.size(), 6), '0') + stem;  // 000042
+    files.push_back({v, stem + (rng() % 2 ? ".jpg" : ".png")});
+  }
+  std::vector<std::string> natural;
+  for (const auto& f : files) natural.push_back(f.second);
+  std::sort(natural.begin(), natural.end(), naturalLess);
+  std::sort(files.begin(), files.end());
+  for (size_t i = 0; i < files.size(); ++i) EXPECT_EQ(natural[i], files[i].second) << i;
+  // Zero-padded names of one width (00001.png) sort the same as text.
+  EXPECT_TRUE(naturalLess("00009.png", "00010.png"));
+  EXPECT_TRUE(naturalLess("09999.png", "10000.png"));
+}
+
+TEST(ImageFolder, NumberedImagesAreReadInNumericOrderAndOtherNamesAfter) {
+  fs::path d = freshDir("numeric");
+  for (const char* name : {"10.png", "2.jpg", "1.png", "100.png", "9.png", "a.png", "b10.png", "b2.png"}) {
+    cv::imwrite((d / name).string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(1)));
+  }
+  auto seq = openImageFolder(d);
+  std::vector<std::string> names;
+  for (size_t i = 0; i < seq->size(); ++i) names.push_back(seq->frameName(i));
+  EXPECT_EQ(names, (std::vector<std::string>{"1.png", "2.jpg", "9.png", "10.png", "100.png", "a.png", "b2.png", "b10.png"}));
 }
 
 TEST(ImageFolder, ReadsImagesInNaturalOrderLazily) {
