@@ -82,7 +82,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
   posing.query = query.get();
   posing.gt = &gt;
   posing.min_gap = a.data.min_gap;
-  posing.dropped_by_gap = data.dataset["ground_truth"].value("ignored_within_gap", size_t{0});
+  posing.dropped_by_gap = data.dataset["ground_truth"].value("dropped_by_gap", size_t{0});
   eval::BenchmarkOptions options;
   options.top_k = a.top_k;
   options.store_path = matching::parseStorePath(a.store);

@@ -128,6 +128,7 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
       ->capture_default_str()
       ->check(headingDegrees());
   c->add_option(p + "synth-config", a.synth_config, "Synthetic world options JSON (default data only)");
+  c->add_option(p + "name", a.name, "The dataset's name in tables and reports (default: from its folders)");
   c->add_option(p + "min-gap", a.min_gap, "Frames: frame t is compared with frames before t - gap")
       ->capture_default_str()
       ->check(integerIn(0, kMaxFrames));
@@ -190,7 +191,7 @@ FileGroundTruth fileGroundTruth(const DataArgs& a, size_t num_frames, bool quiet
   if (!a.gt.empty()) {
     size_t ignored = 0;
     g.gt = datasets::loadRevisitList(a.gt, num_frames, a.min_gap, &ignored);
-    g.description = {{"from", "match_list"}, {"file", a.gt}, {"ignored_within_gap", ignored}};
+    g.description = {{"from", "match_list"}, {"file", a.gt}, {"dropped_by_gap", ignored}};
     if (ignored > 0 && !quiet) {
       std::fprintf(userErr(), "ratvision %s: warning: %zu rows of %s are within the min gap of %zu frames and were ignored\n",
                    command, ignored, a.gt.c_str(), a.min_gap);
@@ -250,6 +251,8 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     dataset["frames"] = {begin, end};
   }
   dataset["ground_truth"]["pairs"] = d.gt.numPairs();
+  dataset["ground_truth"]["hard_pairs"] = d.gt.numHardPairs();
+  if (!a.name.empty()) dataset["name"] = a.name;
   if (!two) {
     const std::string from = !a.gt.empty() ? a.gt : !a.gt_positions.empty() ? a.gt_positions : "synthetic poses";
     datasets::requireReachablePairs(d.gt, a.min_gap, from);

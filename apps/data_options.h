@@ -35,6 +35,7 @@ struct DataArgs {
   size_t max_pixels = datasets::kDefaultMaxPixels;  // largest frame accepted
   bool skip_bad_frames = false;                     // skip undecodable frames instead of failing
   std::string frames;  // "A:B" or "A:": only frames [A, B) of each sequence ("" = all)
+  std::string name;    // the dataset's name in tables ("" = derived from its folders)
   std::string prefix;  // the flags' prefix after "--" ("eval-on-" for tune's held-out data), in messages too
 };
 

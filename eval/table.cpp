@@ -198,6 +198,7 @@ fs::path trimmed(const std::string& path) {
 // for two traversals in one folder, else the last two parts of its path.
 std::string datasetName(const Json& d) {
   const auto text = [&](const char* key) { return d.contains(key) && d[key].is_string() ? d[key].get<std::string>() : ""; };
+  if (!text("name").empty()) return text("name");  // --name
   if (text("source") == "synthetic" && d.contains("synthetic")) {
     const Json& s = d["synthetic"];
     return "synthetic " + s.value("width", Json()).dump() + "x" + s.value("height", Json()).dump();
@@ -221,7 +222,7 @@ std::string datasetName(const Json& d) {
 Json dataOf(Json dataset) {
   dataset.erase("odometry");
   if (dataset.contains("ground_truth") && dataset["ground_truth"].is_object()) {
-    for (const char* k : {"pairs", "ignored_within_gap", "dropped_by_gap"}) dataset["ground_truth"].erase(k);
+    for (const char* k : {"pairs", "hard_pairs", "ignored_within_gap", "dropped_by_gap"}) dataset["ground_truth"].erase(k);
   }
   return dataset;
 }

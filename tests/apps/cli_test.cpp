@@ -295,7 +295,7 @@ TEST(Cli, RowsWithinTheGapAreIgnoredCountedAndReported) {
   EXPECT_NE(r.err.find("warning: 2 rows of " + gt.string() + " are within the min gap of 50 frames"), std::string::npos)
       << r.err;
   const Json j = Json::parse(slurp(out / "results.json"));
-  EXPECT_EQ(j["dataset"]["ground_truth"]["ignored_within_gap"], 2);
+  EXPECT_EQ(j["dataset"]["ground_truth"]["dropped_by_gap"], 2);
   EXPECT_EQ(j["dataset"]["ground_truth"]["pairs"], 1);
 }
 

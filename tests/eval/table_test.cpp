@@ -482,6 +482,16 @@ TEST(Table, ModeIsTheModesARunWasScoredIn) {
   EXPECT_EQ(buildTable(runs, spec).columns[2].header, "learning TP");
 }
 
+TEST(Table, ADatasetNamedByTheUserKeepsItsName) {
+  const Json results = {{"dataset", {{"posing", "two_traversals"}, {"ref", "/d/summer"}, {"query", "/d/winter"},
+                                     {"name", "Nordland 0-1200"}}},
+                        {"config", {{"min_gap", 50}}},
+                        {"runs", {{{"label", "p"}, {"descriptor", "intensity_profile"}, {"learning", {{"tp", 1}}}}}}};
+  const std::vector<TableRun> runs = readRunFolder(folderWith("named", R"({"id":"7","command":"bench"})", results.dump()));
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].dataset, "Nordland 0-1200");
+}
+
 TEST(Table, BenchAndTuneFoldersOfOneDatasetMakeOneTableOtherDataIsRefused) {
   const Json sweep = sweepOf("retrieval");
   const Json results = {{"dataset", sweep["dataset"]},
