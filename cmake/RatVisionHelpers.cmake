@@ -5,7 +5,15 @@ function(ratvision_set_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(RATVISION_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    # In a Debug build, -O1 as the ASan documentation advises (plain -O0 runs
+    # the suite several times slower) and -g1, the line tables that reports
+    # need, which compiles and links faster than full -g. Assertions stay on.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+        -fno-optimize-sibling-calls "$<$<CONFIG:Debug>:-O1;-g1>"
+        # GCC warns that sanitizers raise the rate of false flow-analysis
+        # warnings and advises against -Werror with them: these stay warnings
+        # here (the Release build, -O3 and -Werror, still fails on them).
+        -Wno-error=maybe-uninitialized -Wno-error=stringop-overflow -Wno-error=array-bounds -Wno-error=nonnull)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()
