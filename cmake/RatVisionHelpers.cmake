@@ -39,5 +39,10 @@ function(ratvision_add_test name)
       RATVISION_SHARED_DATA="${RATVISION_SHARED_DATA}"
       RATVISION_BINARY_DIR="${PROJECT_BINARY_DIR}")
   ratvision_set_warnings(${name})
+  # GoogleTest, OpenCV's core and the usual standard headers, compiled once
+  # for all test executables (tests/CMakeLists.txt).
+  if(TARGET ratvision_test_pch)
+    target_precompile_headers(${name} REUSE_FROM ratvision_test_pch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
