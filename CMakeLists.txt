@@ -14,6 +14,17 @@ option(RATVISION_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RATVISION_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RATVISION_BUILD_BENCH "Build the Google Benchmark executables" ON)
 
+# lld links the many test executables (and the sanitizer build's large
+# ones) several times faster than the default linker.
+option(RATVISION_LLD "Link with lld when the compiler accepts -fuse-ld=lld" ON)
+if(RATVISION_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld RATVISION_HAVE_LLD)
+  if(RATVISION_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RatVisionHelpers)
 
