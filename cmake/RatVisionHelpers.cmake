@@ -13,7 +13,9 @@ function(ratvision_set_warnings target)
         # GCC warns that sanitizers raise the rate of false flow-analysis
         # warnings and advises against -Werror with them: these stay warnings
         # here (the Release build, -O3 and -Werror, still fails on them).
-        -Wno-error=maybe-uninitialized -Wno-error=stringop-overflow -Wno-error=array-bounds -Wno-error=nonnull)
+        -Wno-error=maybe-uninitialized -Wno-error=stringop-overflow -Wno-error=stringop-overread
+        -Wno-error=array-bounds -Wno-error=nonnull -Wno-error=restrict -Wno-error=dangling-pointer
+        -Wno-error=use-after-free -Wno-error=free-nonheap-object)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()

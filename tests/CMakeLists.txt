@@ -6,7 +6,11 @@ set(RATVISION_SKIP_TEST_DIRS "" CACHE STRING "Test folders to leave out")
 # One precompiled header shared by every test executable (ratvision_add_test
 # reuses it): parsing GoogleTest and OpenCV's core took about a third of each
 # test file's compile. Same flags and definitions as the tests themselves.
-option(RATVISION_TEST_PCH "Precompile the headers the test files share" ON)
+# Off by default: GCC 12 loses the system-header status of what a PCH holds,
+# so libstdc++'s false -Warray-bounds in tests/datasets/csv_test.cpp fails
+# the -O3 -Werror build. scripts/test-sanitizers turns it on, where those
+# flow-analysis warnings are not errors (cmake/RatVisionHelpers.cmake).
+option(RATVISION_TEST_PCH "Precompile the headers the test files share" OFF)
 if(RATVISION_TEST_PCH)
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp CONTENT "// The precompiled header's own file.\n")
   add_library(ratvision_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
