@@ -77,12 +77,7 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
     }
   }
 
-  eval::Posing posing;
-  posing.ref = ref.get();
-  posing.query = query.get();
-  posing.gt = &gt;
-  posing.min_gap = a.data.min_gap;
-  posing.dropped_by_gap = data.dataset["ground_truth"].value("dropped_by_gap", size_t{0});
+  const eval::Posing posing = posingOf(data, a.data.min_gap);
   eval::BenchmarkOptions options;
   options.top_k = a.top_k;
   options.store_path = matching::parseStorePath(a.store);

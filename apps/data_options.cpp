@@ -120,6 +120,8 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
   if (two_traversals) {
     c->add_option(p + "gt-positions-ref", a.gt_positions_ref, "Reference positions CSV frame,x,y (metres) or frame,lat,lon (degrees)");
     c->add_option(p + "gt-positions-query", a.gt_positions_query, "Query positions CSV, as --gt-positions-ref");
+    c->add_option(p + "gt-ref-revisits", a.gt_ref_revisits,
+                  "Revisits inside the reference traversal, CSV later,earlier[,hard]: learning mode scores its claims");
   }
   c->add_option(p + "gt-radius", a.gt_radius,
                 "Radius of a true pair, metres (default 1.0 for one sequence, 25 for two traversals; synthetic 0.5)")
@@ -168,6 +170,8 @@ datasets::SynthOptions checkDataArgs(const DataArgs& a) {
                 "' lists the pairs");
   if (one && !a.gt.empty() && gtFormat(a.gt) != GtFormat::kMatchList)
     throwConfig(f("gt") + " '" + abbreviate(a.gt) + "': .npz and .mat ground truth are for two traversals (" + f("ref") + "/" + f("query") + ")");
+  if (!two && !a.gt_ref_revisits.empty())
+    throwConfig(f("gt-ref-revisits") + " is for two traversals (" + f("ref") + "/" + f("query") + ")");
   if (two && one) throwConfig("give either " + f("ref") + "/" + f("query") + " or " + f("images") + "/" + f("video") + ", not both");
   if (!a.images.empty() && !a.video.empty()) throwConfig("give " + f("images") + " or " + f("video") + ", not both");
   const bool synthetic = !two && !one;
@@ -230,6 +234,10 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     auto [gt, description] = traversalGroundTruth(a, *d.ref, *d.query);
     d.gt = std::move(gt);
     dataset = {{"posing", "two_traversals"}, {"ref", ref}, {"query", query}, {"ground_truth", description}};
+    if (!a.gt_ref_revisits.empty()) {
+      d.ref_revisits = datasets::loadRevisitList(a.gt_ref_revisits, d.ref->size(), a.min_gap);
+      dataset["ground_truth"]["ref_revisits"] = a.gt_ref_revisits;
+    }
   } else {
     d.ref = a.images.empty() ? datasets::openVideo(a.video, a.max_pixels)
                              : datasets::openImageFolder(a.images, a.max_pixels);
@@ -247,6 +255,7 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     d.ref = datasets::frameRange(std::move(d.ref), begin, end);
     if (two) d.query = datasets::frameRange(std::move(d.query), begin, end);
     d.gt = d.gt.restricted(begin, end, begin, end);
+    if (d.ref_revisits) d.ref_revisits = d.ref_revisits->restricted(begin, end, begin, end);
     if (d.poses) d.poses = std::vector<Pose2>(d.poses->begin() + begin, d.poses->begin() + end);
     dataset["frames"] = {begin, end};
   }
@@ -258,6 +267,17 @@ LoadedData loadData(const DataArgs& a, const datasets::SynthOptions& so, bool qu
     datasets::requireReachablePairs(d.gt, a.min_gap, from);
   }
   return d;
+}
+
+eval::Posing posingOf(const LoadedData& d, size_t min_gap) {
+  eval::Posing posing;
+  posing.ref = d.ref.get();
+  posing.query = d.query.get();
+  posing.gt = &d.gt;
+  posing.ref_revisits = d.ref_revisits ? &*d.ref_revisits : nullptr;
+  posing.min_gap = min_gap;
+  posing.dropped_by_gap = d.dataset["ground_truth"].value("dropped_by_gap", size_t{0});
+  return posing;
 }
 
 eval::DescriptorSpec specOf(const descriptors::Preset& p) {

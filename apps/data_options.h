@@ -28,6 +28,7 @@ struct DataArgs {
   std::string gt, gt_positions;
   std::string berton;                               // Berton's layout: DIR/database, DIR/queries, @utm@ names
   std::string gt_positions_ref, gt_positions_query;  // two traversals' positions CSVs
+  std::string gt_ref_revisits;  // two traversals: revisits inside the reference traversal (later,earlier[,hard])
   double gt_radius = -1.0;  // metres; -1 = 1.0 for one sequence's positions, 25 for two traversals, 0.5 synthetic
   double gt_heading_deg = 45.0;  // heading tolerance when poses carry theta; -1 = ignore
   std::string synth_config;
@@ -56,8 +57,13 @@ struct LoadedData {
   datasets::GroundTruth gt;
   Json dataset;                          // results.json's "dataset"
   std::optional<std::vector<Pose2>> poses;  // ground-truth poses per frame when known (synthetic, --gt-positions)
+  std::optional<datasets::GroundTruth> ref_revisits;  // --gt-ref-revisits
   bool synthetic = false;
 };
+
+/// How runBenchmark poses the loaded data: its sequences, ground truth,
+/// reference revisits and the rows the gap dropped, at min_gap.
+eval::Posing posingOf(const LoadedData& data, size_t min_gap);
 
 /// One sequence's ground truth from --gt (a revisit list) or, when that is
 /// empty, --gt-positions, for num_frames frames; `command` names the command

@@ -109,10 +109,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
       odo = odometry::loadOdometryCsv(odometry, data.ref->size(), settings.odometry.camera_hz);
     }
     dataset["odometry"] = odometry;
-    eval::Posing posing;
-    posing.ref = data.ref.get();
-    posing.gt = &data.gt;
-    posing.min_gap = a.data.min_gap;
+    const eval::Posing posing = posingOf(data, a.data.min_gap);
     eval::BenchmarkOptions options;
     options.store_path = matching::parseStorePath(a.store);
     options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());

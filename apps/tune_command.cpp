@@ -289,14 +289,6 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
                  trials.size() - todo.size(), todo.size());
   }
 
-  auto posingOf = [](LoadedData& d, const DataArgs& args) {
-    eval::Posing posing;
-    posing.ref = d.ref.get();
-    posing.query = d.query.get();
-    posing.gt = &d.gt;
-    posing.min_gap = args.min_gap;
-    return posing;
-  };
   eval::BenchmarkOptions options;
   options.store_path = matching::parseStorePath(a.store);
   options.threads = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
@@ -304,7 +296,7 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
   options.max_matrix_frames = 0;  // no distance matrices: nothing draws them
   options.skip_bad_frames = a.data.skip_bad_frames;
   if (!todo.empty()) {
-    const eval::Posing posing = posingOf(data, a.data);
+    const eval::Posing posing = posingOf(data, a.data.min_gap);
     std::ofstream out(log_path, std::ios::binary | std::ios::app);
     if (!out) throwOutput(log_path.string() + ": cannot append");
     const auto t0 = std::chrono::steady_clock::now();
@@ -332,7 +324,7 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
     for (const Json& t : top) top_specs.push_back(trialSpec(t["trial"].get<size_t>(), t["params"]));
     options.skip_bad_frames = held.skip_bad_frames;
     Progress progress(a.quiet);
-    const eval::BenchmarkResult r = eval::runBenchmark(top_specs, posingOf(*held_data, held), options,
+    const eval::BenchmarkResult r = eval::runBenchmark(top_specs, posingOf(*held_data, held.min_gap), options,
                                                        [&](const std::string& s, size_t d, size_t n) { progress.update("held-out " + s, d, n); });
     progress.finish();
     Json trials_json = Json::array();

@@ -210,8 +210,14 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   if (size.empty()) throwInput(posing.ref->source() + ": no frame could be decoded");
   result.decode_ms_per_frame = decode_ms / static_cast<double>(n_all - result.bad_frames.size());
 
-  const datasets::GroundTruth learning_gt =
-      posing.twoTraversals() ? posing.gt->asOneSequence() : *posing.gt;
+  datasets::GroundTruth learning_gt = posing.twoTraversals() ? posing.gt->asOneSequence() : *posing.gt;
+  if (posing.twoTraversals() && posing.ref_revisits) {
+    const datasets::GroundTruth& rr = *posing.ref_revisits;
+    if (rr.numQueries() != n_ref) throwInput("reference revisits: " + std::to_string(rr.numQueries()) + " frames, the reference traversal has " + std::to_string(n_ref));
+    for (uint32_t t = 0; t < rr.numQueries(); ++t)
+      for (uint32_t r : rr.refsOf(t)) learning_gt.add(t, r, rr.isHard(t, r));
+  }
+  const size_t reference_frames = posing.twoTraversals() && !posing.ref_revisits ? n_ref : 0;
   // Retrieval (once per run that others reuse) and learning of every run are
   // independent tasks (each has its own store): worker threads take the
   // next task when they finish one.
@@ -267,7 +273,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
         }
       } else {
         runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap,
-                    posing.twoTraversals() ? n_ref : 0, locked_progress);
+                    reference_frames, locked_progress);
       }
       partDone(i);
       if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done

@@ -44,6 +44,10 @@ struct Posing {
   const datasets::GroundTruth* gt = nullptr;
   size_t min_gap = 50;  // frames; a frame is compared with frames before t - min_gap
   size_t dropped_by_gap = 0;  // ground-truth rows left out of gt because they lie within the gap
+  /// Two traversals: revisits inside the reference traversal (later, earlier
+  /// reference frame). Without them the reference traversal's learning-mode
+  /// claims are counted apart (reference_claims); with them they are scored.
+  const datasets::GroundTruth* ref_revisits = nullptr;
   bool twoTraversals() const { return query != nullptr; }
 };
 

@@ -254,6 +254,25 @@ TEST(RunBenchmark, TheStoreKeepsKMatchesBesidesTheSoftOnes) {
   EXPECT_TRUE(std::isnan(r.retrieval.recall_at_5));  // one rank kept
 }
 
+TEST(RunBenchmark, ReferenceRevisitsScoreTheReferenceTraversalsClaims) {
+  // Refs R0..R7 as one sequence of their own: with no revisits given, their
+  // claims (if any) are reference claims; given revisits make them scored.
+  TwoTraversals c;
+  DescriptorSpec loose = profileSpec("loose", 1.0);  // every frame matches the first template
+  const BenchmarkResult apart = runBenchmark({loose}, c.posing(), optionsFor(StorePath::kExact));
+  const LearningMetrics& a = apart.runs[0].learning;
+  EXPECT_EQ(a.reference_claims, 5u);  // R3..R7 on R0's template, beyond the gap of 2
+  datasets::GroundTruth revisits(8, 8);
+  revisits.add(7, 0);  // a made-up revisit: R7's claim on R0's template becomes true
+  Posing p = c.posing();
+  p.ref_revisits = &revisits;
+  const LearningMetrics& b = runBenchmark({loose}, p, optionsFor(StorePath::kExact)).runs[0].learning;
+  EXPECT_EQ(b.reference_claims, 0u);
+  EXPECT_EQ(b.tp + b.fp + b.soft_claims, a.tp + a.fp + a.soft_claims + a.reference_claims);
+  EXPECT_EQ(b.tp, a.tp + 1);
+  EXPECT_EQ(b.expected, a.expected + 1);
+}
+
 TEST(RunBenchmark, DistanceMatrixIsKeptUpToMaxMatrixFramesQueriesAndRefs) {
   // 8 queries x 8 refs: kept with a limit of 8, dropped with 7; the matches
   // are the same either way.
