@@ -129,6 +129,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
   result.num_refs = posing.ref->size();
   result.num_queries = posing.twoTraversals() ? posing.query->size() : posing.ref->size();
   result.min_gap = posing.min_gap;
+  result.two_traversals = posing.twoTraversals();
   result.gt_pairs = posing.gt->numPairs();
   result.dropped_by_gap = posing.dropped_by_gap;
   const size_t n_ref = posing.ref->size();

@@ -103,6 +103,7 @@ struct BenchmarkResult {
   std::vector<BadFrame> bad_frames;
   size_t num_refs = 0, num_queries = 0;
   size_t min_gap = 0;         // the posing's
+  bool two_traversals = false;  // the posing's
   size_t gt_pairs = 0;        // ground-truth pairs scored (hard and soft)
   size_t dropped_by_gap = 0;  // ground-truth rows within the gap, never compared
   double decode_ms_per_frame = 0.0;

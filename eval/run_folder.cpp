@@ -147,8 +147,10 @@ std::string gapWarnings(const BenchmarkResult& result) {
   for (const auto& r : result.runs) {
     if (!r.skipped.empty() || r.retrieval.queries_with_gt >= kFewQueries) continue;
     out += "warning: " + r.spec.label + " scores " + std::to_string(r.retrieval.queries_with_gt) +
-           " queries (fewer than " + std::to_string(kFewQueries) + "): its numbers say little; with --min-gap " +
-           std::to_string(result.min_gap) + ", try a smaller gap or more data\n";
+           " queries (fewer than " + std::to_string(kFewQueries) + "): its numbers say little; " +
+           (result.two_traversals ? std::string("give more queries with ground truth")
+                                  : "with --min-gap " + std::to_string(result.min_gap) + ", try a smaller gap or more data") +
+           "\n";
   }
   return out;
 }

@@ -1015,8 +1015,13 @@ TEST(FormatTable, EachRowShowsItsRunsMetricsInTheHeaderOrder) {
   ASSERT_EQ(cw.size(), 7u) << chance;
   EXPECT_EQ(cw[3] + " " + cw[4] + " " + cw[5] + " " + cw[6], want);
   // Seven queries are too few to say much, and the table says so.
-  EXPECT_EQ(warning, "warning: profile scores 7 queries (fewer than 20): its numbers say little; with --min-gap 2, "
-                     "try a smaller gap or more data");
+  EXPECT_EQ(warning, "warning: profile scores 7 queries (fewer than 20): its numbers say little; give more queries "
+                     "with ground truth");
+  // One sequence: the gap is named.
+  BenchmarkResult one = res;
+  one.two_traversals = false;
+  EXPECT_TRUE(testing::has(gapWarnings(one), "scores 7 queries (fewer than 20): its numbers say little; with --min-gap 2, "
+                                             "try a smaller gap or more data"));
 }
 
 TEST(FormatTable, AGapThatDropsMostOfTheGroundTruthIsNamed) {
