@@ -266,7 +266,8 @@ TEST(RunBenchmark, ReferenceRevisitsScoreTheReferenceTraversalsClaims) {
   revisits.add(7, 0);  // a made-up revisit: R7's claim on R0's template becomes true
   Posing p = c.posing();
   p.ref_revisits = &revisits;
-  const LearningMetrics& b = runBenchmark({loose}, p, optionsFor(StorePath::kExact)).runs[0].learning;
+  const BenchmarkResult scored = runBenchmark({loose}, p, optionsFor(StorePath::kExact));
+  const LearningMetrics& b = scored.runs[0].learning;
   EXPECT_EQ(b.reference_claims, 0u);
   EXPECT_EQ(b.tp + b.fp + b.soft_claims, a.tp + a.fp + a.soft_claims + a.reference_claims);
   EXPECT_EQ(b.tp, a.tp + 1);
