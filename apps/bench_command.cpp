@@ -53,8 +53,10 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
 
   // Then the output folder: a location that cannot be written fails now,
   // not after the benchmark.
-  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench")
-                                   : OutputFolder(a.out, a.force, "bench");
+  std::vector<std::filesystem::path> inputs = inputPaths(a.data);
+  if (!a.config.empty()) inputs.emplace_back(a.config);
+  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench", inputs)
+                                   : OutputFolder(a.out, a.force, "bench", inputs);
 
   LoadedData data = loadData(a.data, so, a.quiet, "bench");
   std::unique_ptr<datasets::Sequence>& ref = data.ref;

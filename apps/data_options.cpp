@@ -143,6 +143,14 @@ void addDataOptions(CLI::App* c, DataArgs& a, bool two_traversals) {
   }
 }
 
+std::vector<std::filesystem::path> inputPaths(const DataArgs& a) {
+  std::vector<std::filesystem::path> out;
+  for (const std::string* p : {&a.ref, &a.query, &a.images, &a.video, &a.gt, &a.gt_positions, &a.berton,
+                               &a.gt_positions_ref, &a.gt_positions_query, &a.gt_ref_revisits, &a.synth_config})
+    if (!p->empty()) out.emplace_back(*p);
+  return out;
+}
+
 bool givesSource(const DataArgs& a) {
   return !a.ref.empty() || !a.query.empty() || !a.berton.empty() || !a.images.empty() || !a.video.empty() || !a.synth_config.empty();
 }

@@ -44,6 +44,10 @@ struct DataArgs {
 /// `two_traversals` adds --ref/--query and --frames (bench, tune).
 void addDataOptions(CLI::App* command, DataArgs& args, bool two_traversals);
 
+/// The files and folders the data options read (frames, ground truth,
+/// positions, synth config), for the check that no output overlaps them.
+std::vector<std::filesystem::path> inputPaths(const DataArgs& args);
+
 /// Whether any flag of the data options sets where the frames come from
 /// (ref, query, images, video or synth-config).
 bool givesSource(const DataArgs& args);

@@ -45,7 +45,9 @@ int runDescribe(const DescribeArgs& a) {
     throwConfig("--descriptor " + a.descriptor + " disagrees with the preset's or config's descriptor '" +
                 spec.descriptor + "'");
   }
-  OutputFolder out(a.out, a.force, "describe");
+  std::vector<std::filesystem::path> inputs = {a.image};
+  if (!a.config.empty()) inputs.emplace_back(a.config);
+  OutputFolder out(a.out, a.force, "describe", inputs);
   const cv::Mat image = datasets::readImage(a.image, a.max_pixels);
   const auto descriptor = descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
   descriptor->checkImageSize(image.size());

@@ -31,6 +31,17 @@ std::string unknownCommand(int argc, char** argv) {
   return "";
 }
 
+// An empty value (`--out ""`, `--frames ""`) is never a name or a range:
+// a usage error naming the option, for every option of every command.
+void refuseEmptyValues(const CLI::App& command) {
+  for (const CLI::Option* opt : command.get_options()) {
+    if (opt->get_expected_min() == 0) continue;  // a flag
+    for (const std::string& v : opt->results())
+      if (v.empty()) throw CLI::ValidationError(opt->get_name() + ": the value is empty");
+  }
+  for (const CLI::App* sub : command.get_subcommands()) refuseEmptyValues(*sub);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,6 +84,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     app.parse(argc, argv);
+    refuseEmptyValues(app);
     if (app.got_subcommand("bench")) return apps::runBench(bench, command_line);
     if (app.got_subcommand("slam")) return apps::runSlam(slam, command_line);
     if (app.got_subcommand("tune")) return apps::runTune(tune, command_line);

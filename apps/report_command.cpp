@@ -4,7 +4,7 @@
 #include "apps/commands.h"
 #include "apps/console.h"
 #include "common/error.h"
-#include "common/file_io.h"
+#include "common/output_folder.h"
 #include "eval/report.h"
 
 namespace ratvision::apps {
@@ -21,10 +21,8 @@ void addReportCommand(CLI::App& app, ReportArgs& a) {
 }
 
 int runReport(const ReportArgs& a) {
-  std::error_code ec;
-  if (fs::is_directory(a.out, ec)) throwOutput(a.out + ": is a folder; --out names the report's file");
-  if (fs::exists(a.out, ec) && !a.force) throwOutput(a.out + ": exists; --force replaces it");
-  writeFileAtomic(a.out, eval::buildReport(a.folders));
+  OutputFile out(a.out, a.force, "report", std::vector<fs::path>(a.folders.begin(), a.folders.end()));
+  out.commit(eval::buildReport(a.folders));
   if (!a.quiet) std::fprintf(userErr(), "wrote %s\n", a.out.c_str());
   return 0;
 }

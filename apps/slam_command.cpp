@@ -67,8 +67,11 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   std::vector<eval::DescriptorSpec> specs = replay ? std::vector<eval::DescriptorSpec>{} : namedSpecs(a.presets, a.config);
   if (!replay && specs.empty()) specs = defaultSpecs();
 
-  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam")
-                                   : OutputFolder(a.out, a.force, "slam");
+  std::vector<std::filesystem::path> inputs = inputPaths(a.data);
+  for (const std::string* p : {&a.config, &a.slam_config, &a.replay})
+    if (!p->empty()) inputs.emplace_back(*p);
+  OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam", inputs)
+                                   : OutputFolder(a.out, a.force, "slam", inputs);
   const double dt = 1.0 / settings.odometry.camera_hz;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<eval::SlamRun> runs;

@@ -32,7 +32,9 @@ void addSynthCommand(CLI::App& app, SynthArgs& a) {
 }
 
 int runSynth(const SynthArgs& a) {
-  OutputFolder out(a.out, a.force, "synth");
+  std::vector<std::filesystem::path> inputs;
+  if (!a.config.empty()) inputs.emplace_back(a.config);
+  OutputFolder out(a.out, a.force, "synth", inputs);
   datasets::SynthOptions options;
   if (!a.config.empty()) options = optionsFromJson<datasets::SynthOptions>(readJsonFile(a.config), a.config);
   datasets::SyntheticWorld world(options);

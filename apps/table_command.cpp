@@ -1,10 +1,11 @@
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "apps/commands.h"
 #include "apps/console.h"
 #include "common/error.h"
-#include "common/file_io.h"
+#include "common/output_folder.h"
 #include "eval/table.h"
 
 namespace ratvision::apps {
@@ -48,11 +49,8 @@ int runTable(const TableArgs& a) {
   spec.paper = a.style == "paper";
   spec.chance = a.chance;
   if (a.digits >= 0) spec.digits = a.digits;
-  if (!a.out.empty()) {
-    std::error_code ec;
-    if (fs::is_directory(a.out, ec)) throwOutput(a.out + ": is a folder; --out names the table's file");
-    if (fs::exists(a.out, ec) && !a.force) throwOutput(a.out + ": exists; --force replaces it");
-  }
+  std::optional<OutputFile> out;
+  if (!a.out.empty()) out.emplace(a.out, a.force, "table", std::vector<fs::path>(a.folders.begin(), a.folders.end()));
   std::vector<eval::TableRun> runs;
   for (const auto& folder : a.folders) {
     std::vector<eval::TableRun> r = eval::readRunFolder(folder);
@@ -63,11 +61,13 @@ int runTable(const TableArgs& a) {
                            : a.format == "latex" ? eval::formatLatex(table)
                            : a.format == "json"  ? eval::formatJson(table)
                                                  : eval::formatMarkdown(table);
-  if (a.out.empty()) {
-    std::fputs(text.c_str(), stdout);
+  if (!out) {
+    // fwrite, not fputs: a NUL byte in a label must not end the table.
+    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+      throwOutput("standard output: write failed");
     return 0;
   }
-  writeFileAtomic(a.out, text);
+  out->commit(text);
   if (!a.quiet) std::fprintf(userErr(), "wrote %s\n", a.out.c_str());
   return 0;
 }

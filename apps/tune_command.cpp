@@ -171,7 +171,7 @@ int runTuneMerge(const TuneArgs& a) {
     merged.trials.push_back(t);
     text += t.dump() + "\n";
   }
-  OutputFolder out(a.out, false, "tune");
+  OutputFolder out(a.out, false, "tune", std::vector<fs::path>(a.merge_folders.begin(), a.merge_folders.end()));
   writeFileAtomic(out.path() / "trials.jsonl", text);
   const std::string md = writeRanking(out.path(), merged, {});
   out.commit();
@@ -256,13 +256,18 @@ int runTune(const TuneArgs& a, const std::string& command_line) {
 
   // The folder: made with its log, or resumed when it is a tune folder.
   const fs::path dir = a.out;
+  std::vector<fs::path> inputs = inputPaths(a.data);
+  for (const fs::path& p : inputPaths(a.held_out)) inputs.push_back(p);
+  for (const std::string* p : {&a.space, &a.config})
+    if (!p->empty()) inputs.emplace_back(*p);
+  refuseInputOverlap(dir, inputs);
   const fs::path log_path = dir / "trials.jsonl";
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (runFolderCommand(dir) != "tune" || !fs::exists(log_path))
       throwOutput(dir.string() + ": not a tune folder (no trials.jsonl); give a new --out");
   } else {
-    OutputFolder made(dir, false, "tune");
+    OutputFolder made(dir, false, "tune", inputs);
     writeFileAtomic(made.path() / "trials.jsonl", Json{{"sweep", sweep}}.dump() + "\n");
     made.commit();
   }

@@ -27,17 +27,6 @@ namespace {
 
 std::string lastError() { return std::strerror(errno); }
 
-std::string randomHex(int bytes) {
-  std::random_device rd;
-  std::string s;
-  char buf[3];
-  for (int i = 0; i < bytes; ++i) {
-    std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned>(rd() & 0xff));
-    s += buf;
-  }
-  return s;
-}
-
 // Whether `a` is `b` or one of its ancestors (both absolute and normal).
 bool isAncestorOrSelf(const fs::path& a, const fs::path& b) {
   auto bi = b.begin();
@@ -51,7 +40,7 @@ bool isAncestorOrSelf(const fs::path& a, const fs::path& b) {
 // Absolute, lexically normal, no trailing separator, symbolic links in the
 // parent resolved (the last component is kept: it must not be a link).
 fs::path normalise(const fs::path& p) {
-  if (p.empty()) throwOutput("the output folder name is empty");
+  if (p.empty()) throwOutput("'': the output name is empty");
   fs::path a = fs::absolute(p).lexically_normal();
   while (!a.has_filename() && a != a.root_path()) a = a.parent_path();
   const fs::path name = a.filename();
@@ -75,6 +64,36 @@ void refuseDangerous(const fs::path& given, const fs::path& target) {
   if (const char* home = std::getenv("HOME"); home && *home) {
     const fs::path h = fs::weakly_canonical(home, ec);
     if (!ec && h == target) throwOutput(given.string() + ": refusing to write into the home folder");
+  }
+}
+
+// Makes the missing parents of `target` from the top down, appending each to
+// `made`; an output error when the parent is not a folder.
+void makeParents(const fs::path& target, std::vector<fs::path>& made) {
+  std::vector<fs::path> missing;
+  std::error_code ec;
+  for (fs::path p = target.parent_path(); !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.root_path()) break;
+  }
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (::mkdir(it->c_str(), 0777) != 0) throwOutput(it->string() + ": cannot create folder: " + lastError());
+    made.push_back(*it);
+    fileOperationDone();
+  }
+  const fs::path parent = target.parent_path();
+  if (!fs::is_directory(parent, ec)) throwOutput(parent.string() + ": is not a folder");
+}
+
+// Removes the parents makeParents made, when still empty.
+void removeParents(const std::vector<fs::path>& made) noexcept {
+  for (auto it = made.rbegin(); it != made.rend(); ++it) ::rmdir(it->c_str());
+}
+
+void refuseLongName(const fs::path& target) {
+  const long name_max = ::pathconf(target.parent_path().c_str(), _PC_NAME_MAX);
+  if (name_max > 0 && target.filename().string().size() > static_cast<size_t>(name_max)) {
+    throwOutput(abbreviate(target.string()) + ": the name is longer than " + std::to_string(name_max) + " bytes");
   }
 }
 
@@ -148,11 +167,13 @@ size_t removeStaleTempFolders(const fs::path& parent) {
   return removed;
 }
 
-OutputFolder::OutputFolder(const fs::path& target, bool force, const std::string& command) {
+OutputFolder::OutputFolder(const fs::path& target, bool force, const std::string& command,
+                           const std::vector<fs::path>& inputs) {
   target_ = normalise(target);
   refuseDangerous(target, target_);
+  refuseInputOverlap(target_, inputs);
   try {
-    makeParents();
+    makeParents(target_, made_parents_);
     inspectTarget(force);
     makeTemp(command);
   } catch (...) {
@@ -161,15 +182,17 @@ OutputFolder::OutputFolder(const fs::path& target, bool force, const std::string
   }
 }
 
-OutputFolder OutputFolder::unique(const fs::path& parent, const std::string& stem, const std::string& command) {
+OutputFolder OutputFolder::unique(const fs::path& parent, const std::string& stem, const std::string& command,
+                                  const std::vector<fs::path>& inputs) {
   OutputFolder f;
   f.target_ = normalise(parent / stem);
   refuseDangerous(parent / stem, f.target_);
   try {
-    f.makeParents();
+    makeParents(f.target_, f.made_parents_);
     const fs::path base = f.target_;
     for (int i = 1;; ++i) {
       f.target_ = i == 1 ? base : fs::path(base.string() + "-" + std::to_string(i));
+      refuseInputOverlap(f.target_, inputs);
       if (::mkdir(f.target_.c_str(), 0777) == 0) break;
       if (errno != EEXIST || i == 1000) throwOutput(f.target_.string() + ": cannot create folder: " + lastError());
     }
@@ -199,28 +222,8 @@ OutputFolder::OutputFolder(OutputFolder&& o) noexcept
 
 OutputFolder::~OutputFolder() { discard(); }
 
-void OutputFolder::makeParents() {
-  // Make the missing parents from the top down, remembering them.
-  std::vector<fs::path> missing;
-  std::error_code ec;
-  for (fs::path p = target_.parent_path(); !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
-    missing.push_back(p);
-    if (p == p.root_path()) break;
-  }
-  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
-    if (::mkdir(it->c_str(), 0777) != 0) throwOutput(it->string() + ": cannot create folder: " + lastError());
-    made_parents_.push_back(*it);
-    fileOperationDone();
-  }
-  const fs::path parent = target_.parent_path();
-  if (!fs::is_directory(parent, ec)) throwOutput(parent.string() + ": is not a folder");
-}
-
 void OutputFolder::inspectTarget(bool force) {
-  const long name_max = ::pathconf(target_.parent_path().c_str(), _PC_NAME_MAX);
-  if (name_max > 0 && target_.filename().string().size() > static_cast<size_t>(name_max)) {
-    throwOutput(abbreviate(target_.string()) + ": the folder name is longer than " + std::to_string(name_max) + " bytes");
-  }
+  refuseLongName(target_);
   struct stat st {};
   if (::lstat(target_.c_str(), &st) != 0) {
     if (errno != ENOENT) throwOutput(target_.string() + ": cannot read: " + lastError());
@@ -317,7 +320,136 @@ void OutputFolder::discard() noexcept {
       ::rmdir(target_.c_str());  // only when still empty
     }
   }
-  for (auto it = made_parents_.rbegin(); it != made_parents_.rend(); ++it) ::rmdir(it->c_str());
+  removeParents(made_parents_);
+}
+
+void refuseInputOverlap(const fs::path& target, const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  const fs::path t = fs::weakly_canonical(fs::absolute(target, ec), ec);
+  if (ec) return;  // an unresolvable target fails where it is made
+  for (const fs::path& input : inputs) {
+    if (input.empty()) continue;
+    std::error_code e2;
+    const fs::path in = fs::canonical(input, e2);
+    if (e2) continue;  // not there: nothing to overwrite
+    if (t == in) throwOutput(target.string() + ": is an input of this run (" + input.string() + "); write elsewhere");
+    if (isAncestorOrSelf(t, in))
+      throwOutput(target.string() + ": holds an input of this run (" + input.string() + "); write elsewhere");
+    if (isAncestorOrSelf(in, t))
+      throwOutput(target.string() + ": lies inside an input folder of this run (" + input.string() + "); write elsewhere");
+  }
+}
+
+namespace {
+
+std::string fnv1a64(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+bool isRegularNotLink(const fs::path& p, struct stat& st) { return ::lstat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode); }
+
+}  // namespace
+
+fs::path sidecarOf(const fs::path& file) {
+  std::string name = ".";
+  name += file.filename().string();
+  name += ".ratvision";
+  return file.parent_path() / name;
+}
+
+bool isOurOutputFile(const fs::path& file) {
+  struct stat st {}, side {};
+  const fs::path sidecar = sidecarOf(file);
+  if (!isRegularNotLink(file, st) || !isRegularNotLink(sidecar, side) || side.st_size > 4096) return false;
+  try {
+    const nlohmann::json j = parseJson(readFileBounded(sidecar, 4096, ErrorKind::kOutput), sidecar.string(), ErrorKind::kOutput);
+    if (!j.is_object() || !j.contains("bytes") || !j["bytes"].is_number_unsigned() || !j.contains("fnv1a64") ||
+        !j["fnv1a64"].is_string() || j["bytes"].get<uint64_t>() != static_cast<uint64_t>(st.st_size)) {
+      return false;
+    }
+    return fnv1a64(readFileBounded(file, kMaxTextBytes, ErrorKind::kOutput)) == j["fnv1a64"].get<std::string>();
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+OutputFile::OutputFile(const fs::path& target, bool force, const std::string& command,
+                       const std::vector<fs::path>& inputs)
+    : command_(command) {
+  target_ = normalise(target);
+  refuseInputOverlap(target_, inputs);
+  refuseLongName(target_);
+  try {
+    makeParents(target_, made_parents_);
+    struct stat st {};
+    if (::lstat(target_.c_str(), &st) == 0) {
+      if (S_ISLNK(st.st_mode)) throwOutput(target_.string() + ": is a symbolic link; refusing to write through it");
+      if (S_ISDIR(st.st_mode)) throwOutput(target_.string() + ": is a folder; --out names the " + command + " file");
+      if (!S_ISREG(st.st_mode))
+        throwOutput(target_.string() + ": is not a regular file (a device, pipe or socket); refusing to replace it");
+      if (!force) throwOutput(target_.string() + ": exists; --force replaces a file RatVision wrote");
+      if (!isOurOutputFile(target_)) {
+        throwOutput(target_.string() + ": was not written by RatVision, or was changed since (no matching " +
+                    sidecarOf(target_).filename().string() + "); refusing to replace it even with --force");
+      }
+      replace_ = true;
+    } else if (errno != ENOENT) {
+      throwOutput(target_.string() + ": cannot read: " + lastError());
+    }
+    fd_ = createTempFileBeside(target_, tmp_);
+    fileOperationDone();
+  } catch (...) {
+    discard();
+    throw;
+  }
+}
+
+OutputFile::~OutputFile() { discard(); }
+
+void OutputFile::commit(const std::string& content) {
+  if (done_) throwOutput(target_.string() + ": committed twice");
+  const auto fail = [&](const std::string& what) {
+    const std::string why = lastError();
+    throwOutput(target_.string() + ": " + what + ": " + why);
+  };
+  const bool written = writeAll(fd_, content);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0 || !written) fail("write failed");
+  fileOperationDone();
+  {
+    const ParentLock lock(target_.parent_path());
+    if (replace_) {
+      if (!isOurOutputFile(target_)) throwChanged(target_);
+      if (::rename(tmp_.c_str(), target_.c_str()) != 0) fail("cannot move the file into place");
+    } else if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
+      if (errno == EEXIST) throwChanged(target_);
+      fail("cannot move the file into place");
+    }
+    tmp_.clear();
+    fileOperationDone();
+  }
+  done_ = true;
+  const nlohmann::json sidecar = {{"written_by", "ratvision " + command_},
+                                  {"bytes", content.size()},
+                                  {"fnv1a64", fnv1a64(content)}};
+  writeFileAtomic(sidecarOf(target_), sidecar.dump() + "\n");
+}
+
+void OutputFile::discard() noexcept {
+  if (done_) return;
+  done_ = true;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  removeParents(made_parents_);
 }
 
 }  // namespace ratvision

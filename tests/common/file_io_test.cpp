@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "common/error.h"
@@ -68,18 +71,60 @@ TEST(ReadJsonFile, FilesOver1MBAreRefused) {
   EXPECT_EQ(readJsonFile(writeJson("exact.json", exact)).get<std::string>().size(), mb - 2);
   const auto big = writeJson("big.json", exact + " ");
   EXPECT_EQ(jsonError(big),
-            big.string() + ": 1048577 bytes exceed the 1048576 bytes (1 MB) limit of config files");
+            big.string() + ": 1048577 bytes exceed the limit of 1048576 bytes");
 }
 
-TEST(ReadJsonFile, EndlessDeviceIsCutAt1MB) {
+TEST(ReadJsonFile, DevicesAndPipesAreRefusedBeforeAnyRead) {
   if (!std::filesystem::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero";
-  EXPECT_EQ(jsonError("/dev/zero"), "/dev/zero: file exceeds the 1048576 bytes (1 MB) limit of config files");
+  EXPECT_EQ(jsonError("/dev/zero"), "/dev/zero: is not a regular file (a pipe or a device)");
+  // A FIFO without a writer: opening it must not block.
+  const std::filesystem::path fifo = freshDir("file_io_fifo") / "pipe.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(jsonError(fifo), fifo.string() + ": is not a regular file (a pipe or a device)");
+  try {
+    readTextFile(fifo);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+  }
+}
+
+TEST(ReadJsonFile, DuplicateKeysAreRefusedAtAnyDepth) {
+  EXPECT_EQ(jsonError(writeJson("dup.json", R"({"a": 1, "b": 2, "a": 3})")),
+            writeJson("dup.json", R"({"a": 1, "b": 2, "a": 3})").string() + ": key 'a' given twice in one object");
+  const auto inner = writeJson("dup2.json", R"({"a": {"x": 1}, "b": [{"x": 1, "y": 2}, {"y": 1, "y": 2}]})");
+  EXPECT_EQ(jsonError(inner), inner.string() + ": key 'y' given twice in one object");
+  // The same key in sibling and nested objects is not a duplicate.
+  EXPECT_EQ(jsonError(writeJson("nodup.json", R"({"x": {"x": {"x": 1}}, "y": [{"x": 1}, {"x": 2}]})")), "");
+}
+
+TEST(ParseJson, NamesTheLineGiven) {
+  try {
+    parseJson(std::string(200000, '['), "log.jsonl:7", ErrorKind::kInput);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    EXPECT_EQ(std::string(e.what()), "log.jsonl:7: JSON nested deeper than 64 levels");
+  }
+}
+
+TEST(WriteFileAtomic, NeverFollowsALinkAndLeavesNoTemporaryFile) {
+  const std::filesystem::path dir = freshDir("file_io_atomic");
+  const std::filesystem::path victim = dir / "victim.txt", out = dir / "out.txt";
+  { std::ofstream(victim) << "SECRET\n"; }
+  std::filesystem::create_symlink(victim, dir / "out.txt.tmp");  // the old fixed temporary name
+  writeFileAtomic(out, "new\n");
+  EXPECT_EQ(testing::slurp(victim), "SECRET\n");
+  EXPECT_EQ(testing::slurp(out), "new\n");
+  size_t entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) entries += e.path().filename().string().rfind(".ratvision-tmp-", 0) == 0;
+  EXPECT_EQ(entries, 0u);
 }
 
 TEST(ReadJsonFile, DirectoryAndMissingFile) {
   const std::filesystem::path dir = freshDir("file_io_dir");
   EXPECT_EQ(jsonError(dir), dir.string() + ": is a directory");
-  EXPECT_EQ(jsonError(dir / "none.json"), (dir / "none.json").string() + ": cannot open file");
+  EXPECT_EQ(jsonError(dir / "none.json"), (dir / "none.json").string() + ": no such file");
   try {
     readTextFile(dir);
     FAIL();
