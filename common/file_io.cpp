@@ -124,6 +124,16 @@ std::string readFileBounded(const std::filesystem::path& path, std::uintmax_t ma
   return text;
 }
 
+void requireRegularFile(const std::filesystem::path& path, ErrorKind kind) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) throw Error(kind, path.string() + ": no such file");
+    throw Error(kind, path.string() + ": cannot read: " + lastError());
+  }
+  if (S_ISDIR(st.st_mode)) throw Error(kind, path.string() + ": is a directory");
+  if (!S_ISREG(st.st_mode)) throw Error(kind, path.string() + ": is not a regular file (a pipe or a device)");
+}
+
 std::string readTextFile(const std::filesystem::path& path) {
   return readFileBounded(path, kMaxTextBytes, ErrorKind::kInput);
 }

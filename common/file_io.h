@@ -31,6 +31,11 @@ void writeFileAtomic(const std::filesystem::path& path, const std::string& conte
 /// blocks) or larger than `max_bytes`.
 std::string readFileBounded(const std::filesystem::path& path, std::uintmax_t max_bytes, ErrorKind kind);
 
+/// Throws an error of `kind` naming `path` unless it is a regular file (or a
+/// link to one): missing, a directory, a FIFO or a device. For files a
+/// library opens itself (zip, MATLAB); readFileBounded checks on its own.
+void requireRegularFile(const std::filesystem::path& path, ErrorKind kind);
+
 /// Reads a whole text file (at most kMaxTextBytes, a regular file); throws
 /// an input error naming the file.
 std::string readTextFile(const std::filesystem::path& path);

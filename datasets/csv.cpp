@@ -2,9 +2,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 namespace ratvision::datasets {
 namespace {
@@ -30,10 +31,7 @@ std::string where(const std::filesystem::path& path, const CsvRow& row) {
 }  // namespace
 
 std::vector<CsvRow> readCsv(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throwInput(path.string() + ": is a directory, not a CSV file");
-  std::ifstream in(path);
-  if (!in) throwInput(path.string() + ": cannot open file");
+  std::istringstream in(readTextFile(path));
   std::vector<CsvRow> rows;
   std::string line;
   size_t line_no = 0;
@@ -89,11 +87,10 @@ size_t csvIndex(const std::filesystem::path& path, const CsvRow& row, size_t col
 }
 
 bool csvFlag(const std::filesystem::path& path, const CsvRow& row, size_t column, const char* what) {
-  const double value = csvNumber(path, row, column);
-  if (value != 0.0 && value != 1.0) {
-    throwInput(where(path, row) + ": " + what + " '" + abbreviate(row.fields[column]) + "' must be 1 or 0");
-  }
-  return value == 1.0;
+  // The text itself, so "1.0", "1e0" or "-0" are refused as the typos they are.
+  const std::string& text = row.fields[column];
+  if (text != "0" && text != "1") throwInput(where(path, row) + ": " + what + " '" + abbreviate(text) + "' must be 1 or 0");
+  return text == "1";
 }
 
 void csvMaxColumns(const std::filesystem::path& path, const CsvRow& row, size_t max_columns,

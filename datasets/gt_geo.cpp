@@ -5,11 +5,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <numbers>
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/file_io.h"
 #include "datasets/csv.h"
 #include "datasets/gt_formats.h"
 
@@ -77,7 +78,7 @@ GroundTruth pairsWithinRadius(const std::vector<Pose2>& queries, const std::vect
 }
 
 bool hasLatLonHeader(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::istringstream in(readTextFile(path));
   std::string line;
   while (std::getline(in, line)) {
     if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);

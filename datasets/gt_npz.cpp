@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common/error.h"
+#include "common/file_io.h"
 #include "datasets/gt_formats.h"
 #include "datasets/npy.h"
 
@@ -68,8 +69,7 @@ BoolMatrix matrixOf(const std::string& bytes, const std::string& path, const cha
 
 GroundTruth loadVprTutorialNpz(const std::filesystem::path& path, size_t num_queries, size_t num_refs) {
   const std::string p = path.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throwInput(p + ": is a directory, not an .npz file");
+  requireRegularFile(path, ErrorKind::kInput);
   int err = 0;
   std::unique_ptr<zip_t, ZipCloser> z(zip_open(p.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &err));
   if (!z) {

@@ -43,3 +43,8 @@ ratvision_add_test(gt_formats_cli_test SOURCES gt_formats_cli_test.cpp
 target_compile_definitions(gt_formats_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(gt_formats_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(gt_formats_cli_test ratvision)
+
+ratvision_add_test(output_file_test SOURCES output_file_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(output_file_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(output_file_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(output_file_test ratvision)

@@ -3,6 +3,8 @@
 // and nothing left on disk.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -119,6 +121,10 @@ std::vector<Case> cases() {
   const std::string text_video = put("video.txt", "this is not a video\n").string();
   const fs::path a_dir = tmpRoot() / "in" / "a_dir";
   fs::create_directories(a_dir);
+  const std::string dup_key = put("dup_key.json", R"({"descriptor": "intensity_profile", "options": {"vt_shift_match": 2, "vt_shift_match": 4}})").string();
+  const fs::path fifo = tmpRoot() / "in" / "pipe.csv";
+  fs::remove(fifo);
+  ::mkfifo(fifo.c_str(), 0600);
 
   return {
       // Crashes and resource exhaustion.
@@ -180,6 +186,13 @@ std::vector<Case> cases() {
       {"text file as --video", "bench --quiet --video " + text_video + " --gt " + gt, 4, text_video + ": "},
       {"missing image folder", "bench --quiet --images /nonexistent/frames --gt " + gt, 4, "/nonexistent/frames"},
       {"empty image folder", "bench --quiet --images " + a_dir.string() + " --gt " + gt, 4, a_dir.string()},
+      // Issue 20: values and files that hung, wrapped or were half-read.
+      {"empty --frames", images + "--gt " + gt + " --frames \"\"", 2, "--frames: the value is empty"},
+      {"empty --config", images + "--gt " + gt + " --config \"\"", 2, "--config: the value is empty"},
+      {"a key twice in a config", images + "--gt " + gt + cfg + dup_key, 3, dup_key + ": key 'vt_shift_match' given twice"},
+      {"a FIFO as --gt", images + "--gt " + fifo.string(), 4, fifo.string() + ": is not a regular file"},
+      {"a FIFO as --config", images + "--gt " + gt + cfg + fifo.string(), 3, fifo.string() + ": is not a regular file"},
+      {"/dev/zero as --gt", images + "--gt /dev/zero", 4, "/dev/zero: is not a regular file"},
   };
 }
 

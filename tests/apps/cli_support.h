@@ -39,6 +39,23 @@ inline fs::path fresh(const std::string& name) {
   return d;
 }
 
+/// The temporary files and folders (`.ratvision-tmp-*`) in `dir`, one name
+/// per line; "" when there are none.
+inline std::string leftovers(const fs::path& dir) {
+  std::string names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind(".ratvision-tmp-", 0) == 0) names += e.path().filename().string() + "\n";
+  return names;
+}
+
+/// A folder that is not a run folder (it holds one file); its path.
+inline fs::path plainFolder() {
+  const fs::path d = tmpRoot() / "plain_folder";
+  fs::create_directories(d);
+  std::ofstream(d / "notes.txt") << "mine\n";
+  return d;
+}
+
 /// A file tmpRoot()/name holding `text` (written when absent); its path.
 inline fs::path config(const std::string& name, const std::string& text) {
   const fs::path p = tmpRoot() / name;

@@ -243,7 +243,7 @@ TEST(OutputSafety, OutputProblemsFailBeforeAnyWork) {
   const std::string long_name(300, 'n');
   for (const Case& c : {Case{"/proc/ratvision_test/run", "/proc/ratvision_test: cannot create folder"},
                         Case{(file / "run").string(), file.string() + ": is not a folder"},
-                        Case{(tmpRoot() / long_name).string(), "the folder name is longer than"}}) {
+                        Case{(tmpRoot() / long_name).string(), "the name is longer than"}}) {
     const auto t0 = std::chrono::steady_clock::now();
     Result r = run("bench --quiet --out " + c.out);  // the full default run would take seconds
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -260,8 +260,10 @@ TEST(OutputSafety, AFailedRunLeavesNothingBehind) {
   fs::create_directories(parent);
   const fs::path gt = parent / "gt.csv";
   writeFile(gt, "query,ref\n");
+  const fs::path frames = parent / "frames";
+  fs::create_directories(frames);
   const fs::path out = parent / "made" / "deeper" / "run";
-  Result r = run("bench --quiet --images " + parent.string() + " --gt " + gt.string() + " --out " + out.string());
+  Result r = run("bench --quiet --images " + frames.string() + " --gt " + gt.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 4) << r.err;
   EXPECT_FALSE(fs::exists(parent / "made"));  // the parents it made are gone again
   EXPECT_TRUE(tempFolders(parent).empty());

@@ -97,14 +97,22 @@ TEST(ReportCli, OutIsKeptWithoutForceAndAFolderIsRefused) {
   std::ofstream(file) << "mine";
   Result r = run("report --out " + file.string() + " " + bench.string());
   EXPECT_EQ(r.status, 5);
-  EXPECT_EQ(r.err, "ratvision: error: " + file.string() + ": exists; --force replaces it\n");
+  EXPECT_EQ(r.err, "ratvision: error: " + file.string() + ": exists; --force replaces a file RatVision wrote\n");
   EXPECT_EQ(slurp(file), "mine");
+  r = run("report --force --quiet --out " + file.string() + " " + bench.string());
+  EXPECT_EQ(r.status, 5);
+  EXPECT_TRUE(has(r.err, "was not written by RatVision")) << r.err;
+  EXPECT_EQ(slurp(file), "mine");
+  fs::remove(file);
+  ASSERT_EQ(run("report --quiet --out " + file.string() + " " + bench.string()).status, 0);
   r = run("report --force --quiet --out " + file.string() + " " + bench.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(has(slurp(file), "<!DOCTYPE html>"));
-  r = run("report --out " + tmpRoot().string() + " " + bench.string());
+  const fs::path folder = fresh("a_folder");
+  fs::create_directories(folder);
+  r = run("report --out " + folder.string() + " " + bench.string());
   EXPECT_EQ(r.status, 5);
-  EXPECT_TRUE(has(r.err, tmpRoot().string() + ": is a folder"));
+  EXPECT_TRUE(has(r.err, folder.string() + ": is a folder"));
   r = run("report " + bench.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(has(r.err, "--out is required"));
@@ -122,7 +130,7 @@ TEST(ReportCli, BadInputIsOneLineNamingTheFolderAndLeavesNothing) {
     std::string names;
   };
   const Case cases[] = {
-      {tmpRoot().string(), 4, tmpRoot().string() + ": not a RatVision run folder"},
+      {plainFolder().string(), 4, plainFolder().string() + ": not a RatVision run folder"},
       {(tmpRoot() / "absent").string(), 4, "absent: no such folder"},
       {synth.string(), 4, synth.string() + ": written by `ratvision synth`"},
       {cut.string(), 4, (cut / "results.json").string() + ": invalid JSON"},
@@ -135,7 +143,7 @@ TEST(ReportCli, BadInputIsOneLineNamingTheFolderAndLeavesNothing) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_TRUE(has(r.err, c.names)) << c.args;
     EXPECT_FALSE(fs::exists(out)) << c.args;
-    EXPECT_FALSE(fs::exists(fs::path(out.string() + ".tmp"))) << c.args;
+    EXPECT_EQ(leftovers(tmpRoot()), "") << c.args;
   }
   const fs::path out = fresh("no_runs.html");
   const Result none = run("report --out " + out.string());

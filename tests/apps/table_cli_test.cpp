@@ -4,6 +4,10 @@
 // and every refusal.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -79,23 +83,28 @@ TEST(TableCli, OutWritesTheWholeTableOrNothing) {
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(slurp(file), shown.out);
 
-  // An existing file is kept without --force and replaced with it.
-  std::ofstream(file) << "mine";
+  // Our file is kept without --force and replaced with it.
   r = run("table --out " + file.string() + " " + bench.string());
   EXPECT_EQ(r.status, 5);
-  EXPECT_TRUE(has(r.err, file.string() + ": exists; --force replaces it"));
-  EXPECT_EQ(slurp(file), "mine");
+  EXPECT_TRUE(has(r.err, file.string() + ": exists; --force replaces a file RatVision wrote"));
+  EXPECT_EQ(slurp(file), shown.out);
   r = run("table --force --out " + file.string() + " " + bench.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "wrote " + file.string() + "\n");
   EXPECT_TRUE(has(slurp(file), "| descriptor |"));
+  // A user's file, or ours once edited, is never replaced, not even with --force.
+  std::ofstream(file, std::ios::app) << "my note\n";
+  r = run("table --force --out " + file.string() + " " + bench.string());
+  EXPECT_EQ(r.status, 5);
+  EXPECT_TRUE(has(r.err, file.string() + ": was not written by RatVision, or was changed since")) << r.err;
+  EXPECT_TRUE(has(slurp(file), "my note"));
 
   // A refused input writes nothing at all.
   const fs::path none = fresh("none.md");
-  r = run("table --out " + none.string() + " " + bench.string() + " " + tmpRoot().string());
+  r = run("table --out " + none.string() + " " + bench.string() + " " + plainFolder().string());
   EXPECT_EQ(r.status, 4);
   EXPECT_FALSE(fs::exists(none));
-  EXPECT_FALSE(fs::exists(fs::path(none.string() + ".tmp")));
+  EXPECT_EQ(leftovers(tmpRoot()), "");
 }
 
 TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
@@ -111,7 +120,7 @@ TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
     std::string names;
   };
   const Case cases[] = {
-      {tmpRoot().string(), 4, tmpRoot().string() + ": not a RatVision run folder"},
+      {plainFolder().string(), 4, plainFolder().string() + ": not a RatVision run folder"},
       {(bench / "results.json").string(), 4, "results.json: not a folder"},
       {(tmpRoot() / "absent").string(), 4, "absent: no such folder"},
       {synth.string(), 4, synth.string() + ": written by `ratvision synth`"},
@@ -141,6 +150,37 @@ TEST(TableCli, BadInputIsOneLineNamingTheCulpritAndWritesNothing) {
   ASSERT_EQ(both.status, 0) << both.err;
   EXPECT_TRUE(has(both.out, "dataset,descriptor,TP\nsynthetic 160x120,intensity,"));
   EXPECT_TRUE(has(both.out, "\nsynthetic 128x96,intensity,"));
+}
+
+TEST(TableCli, ANulInALabelIsWrittenWholeToStdoutAsToAFile) {
+  const fs::path copy = fresh("nul_label");
+  fs::copy(smallRun("bench"), copy, fs::copy_options::recursive);
+  std::string results = slurp(copy / "results.json");
+  const std::string label = "\"label\": \"intensity\"";
+  ASSERT_NE(results.find(label), std::string::npos);
+  results.replace(results.find(label), label.size(), "\"label\": \"inten\\u0000sity\"");
+  std::ofstream(copy / "results.json", std::ios::trunc) << results;
+  const Result shown = run("table " + copy.string());
+  ASSERT_EQ(shown.status, 0) << shown.err;
+  EXPECT_TRUE(has(shown.out, std::string("inten\0sity", 10)));
+  const fs::path file = fresh("nul_table.md");
+  ASSERT_EQ(run("table --quiet --out " + file.string() + " " + copy.string()).status, 0);
+  EXPECT_EQ(shown.out, slurp(file));
+  EXPECT_EQ(shown.out.back(), '\n');
+}
+
+TEST(TableCli, AFifoAsResultsJsonIsRefusedAtOnce) {
+  const fs::path copy = fresh("fifo_results");
+  fs::copy(smallRun("bench"), copy, fs::copy_options::recursive);
+  fs::remove(copy / "results.json");
+  ASSERT_EQ(::mkfifo((copy / "results.json").c_str(), 0600), 0);
+  for (const std::string& command : {std::string("table"), "report --out " + fresh("fifo.html").string()}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = run(command + " " + copy.string());
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+    EXPECT_EQ(r.status, 4) << r.err;
+    EXPECT_TRUE(has(r.err, (copy / "results.json").string() + ": is not a regular file")) << r.err;
+  }
 }
 
 // A tune folder (made once): the intensity profile's threshold at two values

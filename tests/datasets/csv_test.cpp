@@ -43,7 +43,7 @@ TEST(Csv, ExtraColumnsNameFileAndLine) {
   EXPECT_TRUE(has(inputError([&] { loadPositions(writeFile("wide_pos.csv", "0,0,0,0\n1,1,1,0,9\n"), 2); }),
                   "wide_pos.csv:2: expected at most 4 columns (frame,x,y[,theta]), got 5"));
   EXPECT_TRUE(has(inputError([&] { loadMatchList(writeFile("comma.csv", "0,1,\n"), 3, 3); }),
-                  "comma.csv:1: column 3 '' is not a number"));
+                  "comma.csv:1: hard flag (1: hard pair, 0: soft pair) '' must be 1 or 0"));
 }
 
 TEST(Csv, FrameGivenTwiceNamesBothLines) {

@@ -63,6 +63,10 @@ TEST(MatchList, AHardFlagOtherThanZeroOrOneAndAllSoftAreInputErrors) {
   auto p = writeFile("two.csv", "query,ref,hard\n0,0,2\n");
   EXPECT_TRUE(has(inputError([&] { loadMatchList(p, 2, 2); }),
                   "two.csv:2: hard flag (1: hard pair, 0: soft pair) '2' must be 1 or 0"));
+  for (const std::string flag : {"1.0", "1e0", "-0", "0.5", "yes", "01"}) {
+    p = writeFile("flag.csv", "query,ref,hard\n0,0,1\n1,1," + flag + "\n");
+    EXPECT_TRUE(has(inputError([&] { loadMatchList(p, 2, 2); }), "flag.csv:3: hard flag (1: hard pair, 0: soft pair) '" + flag + "' must be 1 or 0")) << flag;
+  }
   p = writeFile("allsoft.csv", "0,0,0\n1,1,0\n");
   EXPECT_TRUE(has(inputError([&] { loadMatchList(p, 2, 2); }), "allsoft.csv: every pair is soft"));
   p = writeFile("allsoft_seq.csv", "9,1,0\n");

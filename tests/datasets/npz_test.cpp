@@ -108,7 +108,7 @@ TEST(VprTutorialNpz, MissingGThardCorruptZipAndBadHeadersAreInputErrors) {
   p = ratvision::testing::writeFile("npz/cut.npz", good.substr(0, good.size() - 30));
   EXPECT_TRUE(has(inputError([&] { loadVprTutorialNpz(p, 2, 3); }), "cut.npz: cannot read the .npz (zip) file"));
   EXPECT_TRUE(has(inputError([&] { loadVprTutorialNpz(ratvision::testing::tmpRoot() / "npz/absent.npz", 2, 3); }),
-                  "absent.npz: cannot read the .npz (zip) file"));
+                  "absent.npz: no such file"));
   p = writeNpz("npz/magic.npz", {{"GThard.npy", "NUMPY but not quite"}});
   EXPECT_TRUE(has(inputError([&] { loadVprTutorialNpz(p, 2, 3); }), "magic.npz: GThard.npy: not a .npy file"));
   p = writeNpz("npz/order.npz", {{"GThard.npy", npyBytes("{'descr': '|b1', 'fortran_order': maybe, 'shape': (3, 2)}", std::string(6, '\0'))}});

@@ -100,7 +100,7 @@ TEST(OdometryCsv, ValuesMustBeFiniteNumbersAndRowsAlike) {
                   f + ":2: frame index '1.5' must be a non-negative integer"));
   EXPECT_TRUE(
       has(inputError([] { loadOdometryCsv(ratvision::testing::tmpRoot() / "none.csv", 3, 10.0); }),
-          "cannot open"));
+          "none.csv: no such file"));
 }
 
 TEST(SyntheticOdometry, IsTheWorldsPosesDifferentiated) {
