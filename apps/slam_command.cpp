@@ -78,6 +78,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   Json dataset;
   std::optional<std::vector<Pose2>> poses;
   std::vector<eval::BadFrame> bad_frames;  // skipped with --skip-bad-frames
+  std::vector<std::pair<std::string, std::string>> skipped;  // descriptors that cannot run on the input, and why
   Progress progress(a.quiet);
   if (replay) {
     const std::vector<eval::ReplayRow> rows = eval::readReplayCsv(a.replay);
@@ -91,7 +92,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
       dataset["ground_truth"] = g.description;
     }
     for (const auto& backend : backends) {
-      eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap);
+      eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap, a.replay);
       run.label = "replay";
       run.map = eval::evaluateMap(run, gt, a.data.min_gap, poses ? &*poses : nullptr);
       run.map.scored = scored;
@@ -124,7 +125,10 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     bad_frames = front.bad_frames;
     if (noisy) odo = odometry::addNoise(odo, settings.odometry_noise);
     for (const auto& r : front.runs) {
-      if (!r.skipped.empty()) continue;
+      if (!r.skipped.empty()) {
+        skipped.push_back({r.spec.label, r.skipped});
+        continue;
+      }
       const std::vector<eval::ReplayRow> rows = eval::replayRows(r.events, odo);
       for (const auto& backend : backends) {
         progress.update(r.spec.label + ": " + backend, 0, 1);
@@ -151,7 +155,17 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
                               {"camera_hz", 1.0 / dt}}},
                   {"bad_frames", eval::badFramesJson(bad_frames)},
                   {"total_seconds", seconds}};
-  std::fputs(eval::formatSlamTable(runs).c_str(), stdout);
+  // As `bench` reports them: a row in the table and the reason in results.json.
+  Json skipped_json = Json::array();
+  for (const auto& [label, why] : skipped) skipped_json.push_back({{"descriptor", label}, {"skipped", why}});
+  context["skipped"] = skipped_json;
+  std::string table = eval::formatSlamTable(runs);
+  for (const auto& [label, why] : skipped) {
+    char line[512];
+    std::snprintf(line, sizeof line, "%-24s skipped: %s\n", label.c_str(), why.c_str());
+    table += line;
+  }
+  std::fputs(table.c_str(), stdout);
   eval::writeSlamRunFolder(runs, context, poses ? &*poses : nullptr, out.path());
   out.commit();
   if (!bad_frames.empty() && !a.quiet)

@@ -171,6 +171,48 @@ void BM_StepOfAMapRelaxedEveryFrame(benchmark::State& state) {
   counters(state, b);
 }
 
+// A whole route as `slam --replay` drives the map, relaxing exp_loops passes
+// after every frame: a first lap of n places, each a new view (a chain of n
+// experiences, whose links agree to rounding), then `laps` - 1 more laps
+// seeing the same views again (the map follows the chain; the link that
+// closes the loop disagrees by the 0.2% drift). Times the whole route per
+// frame; counts the link evaluations relax() made, and what evaluating
+// every link every pass would make.
+void BM_Route(benchmark::State& state) {
+  const auto n = static_cast<uint32_t>(state.range(0));
+  const auto laps = static_cast<uint32_t>(state.range(1));
+  uint64_t evaluations = 0, plain = 0;
+  size_t experiences = 0;
+  for (auto _ : state) {
+    ExperienceMap map(ExperienceMapOptions{}, kMinGap);
+    ScriptedBackend backend;
+    const double radius = n / (2 * std::numbers::pi);
+    plain = 0;
+    for (uint32_t f = 0; f < n * laps; ++f) {
+      const uint32_t p = f % n;
+      const double a = 2 * std::numbers::pi * p / n;
+      backend.at = {radius * std::cos(a), radius * std::sin(a), 0.0};
+      FrameInput in;
+      in.frame = f;
+      in.template_id = p;
+      in.odo = {1.0 / kDt, 1.002 * 2 * std::numbers::pi / n / kDt};
+      in.dt = kDt;
+      benchmark::DoNotOptimize(map.step(in, backend));
+      plain += static_cast<uint64_t>(map.options().exp_loops) * map.links().size();
+    }
+    evaluations = map.linkEvaluations();
+    experiences = map.experiences().size();
+  }
+  const double frames = static_cast<double>(n) * laps;
+  state.counters["frames"] = frames;
+  state.counters["experiences"] = static_cast<double>(experiences);
+  state.counters["evals_per_frame"] = static_cast<double>(evaluations) / frames;
+  state.counters["plain_evals_per_frame"] = static_cast<double>(plain) / frames;
+  state.counters["ms_per_frame"] = benchmark::Counter(frames * 1e-3, benchmark::Counter::kIsIterationInvariantRate |
+                                                                         benchmark::Counter::kInvert);
+}
+
+BENCHMARK(BM_Route)->Args({1000, 6})->Args({10000, 6})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Relax)->Arg(1000)->Arg(10000)->Arg(50000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Associate)->Arg(1000)->Arg(10000)->Arg(50000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Step)->Arg(1000)->Arg(10000)->Arg(50000)->Unit(benchmark::kMicrosecond);

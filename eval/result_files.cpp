@@ -59,6 +59,8 @@ class CsvReader {
     return v;
   }
 
+  size_t line() const { return line_no_; }  // of the last line read, 1-based
+
   [[noreturn]] void fail(const std::string& message) const {
     throwInput(path_.string() + ":" + std::to_string(line_no_) + ": " + message);
   }
@@ -214,6 +216,10 @@ void writeLinksCsv(const std::vector<slam::Link>& links, const std::filesystem::
   writeFileAtomic(path, out);
 }
 
+// Speeds a replay may carry, m/s and rad/s: beyond any vehicle, and small
+// enough that no sum over frames overflows.
+constexpr double kMaxReplaySpeed = 1e6;
+
 std::vector<ReplayRow> readReplayCsv(const std::filesystem::path& path) {
   CsvReader csv(path, "frame,template,vtrans,vrot");
   std::vector<ReplayRow> rows;
@@ -221,6 +227,8 @@ std::vector<ReplayRow> readReplayCsv(const std::filesystem::path& path) {
   int64_t largest = -1;
   while (csv.next(f, 4)) {
     ReplayRow r;
+    // Frame f on line f + 2, so that a back end's error at a frame can name its line.
+    if (csv.line() != rows.size() + 2) csv.fail("an empty line before this row (a replay has one row per line)");
     r.frame = csv.parseIndex(f[0], "frame");
     if (r.frame != rows.size()) {
       csv.fail("frame " + f[0] + ", expected " + std::to_string(rows.size()) + " (frames are 0, 1, 2, ... in order)");
@@ -235,6 +243,9 @@ std::vector<ReplayRow> readReplayCsv(const std::filesystem::path& path) {
     r.odo.vtrans = csv.parseNumber(f[2], "vtrans");
     r.odo.vrot = csv.parseNumber(f[3], "vrot");
     if (!std::isfinite(r.odo.vtrans) || !std::isfinite(r.odo.vrot)) csv.fail("odometry is not finite");
+    if (std::abs(r.odo.vtrans) > kMaxReplaySpeed || std::abs(r.odo.vrot) > kMaxReplaySpeed) {
+      csv.fail("odometry vtrans " + abbreviate(f[2]) + ", vrot " + abbreviate(f[3]) + " is beyond 1e6 (m/s, rad/s)");
+    }
     rows.push_back(r);
   }
   if (rows.empty()) csv.fail("no frames");

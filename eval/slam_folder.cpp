@@ -101,8 +101,11 @@ std::string formatSlamTable(const std::vector<SlamRun>& runs) {
   for (const auto& r : runs) {
     const std::string fe_p = r.front_end ? cell(r.front_end->precision, "%.3f") : "-";
     const std::string fe_r = r.front_end ? cell(r.front_end->recall, "%.3f") : "-";
-    std::snprintf(line, sizeof line, "%-24s %-9s %7s %7s %7.3f %7.3f %11zu %8s %9.3f\n", r.label.c_str(),
-                  r.backend.c_str(), fe_p.c_str(), fe_r.c_str(), r.map.lc.precision, r.map.lc.recall,
+    // A replay without ground truth has no map precision or recall: missing, not 0.
+    const std::string map_p = r.map.scored ? cell(r.map.lc.precision, "%.3f") : "-";
+    const std::string map_r = r.map.scored ? cell(r.map.lc.recall, "%.3f") : "-";
+    std::snprintf(line, sizeof line, "%-24s %-9s %7s %7s %7s %7s %11zu %8s %9.3f\n", r.label.c_str(),
+                  r.backend.c_str(), fe_p.c_str(), fe_r.c_str(), map_p.c_str(), map_r.c_str(),
                   r.map.experiences, cell(r.map.ate_rmse_m, "%.3f").c_str(),
                   r.backend_ms_per_frame + r.map_ms_per_frame);
     out += line;

@@ -115,7 +115,7 @@ std::vector<ReplayRow> replayRows(const std::vector<matching::LearningEvent>& ev
 }
 
 SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backend_name,
-                   const SlamSettings& settings, double dt, size_t min_gap) {
+                   const SlamSettings& settings, double dt, size_t min_gap, const std::string& replay_file) {
   SlamRun run;
   run.backend = backend_name;
   run.input = input;
@@ -134,16 +134,23 @@ SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backe
     if (in.new_template) largest = row.template_id;
     in.odo = row.odo;
     in.dt = dt;
-    const auto t0 = Clock::now();
-    backend->step(in);
-    const auto t1 = Clock::now();
     FrameRecord rec;
     rec.frame = row.frame;
     rec.template_id = row.template_id;
     rec.new_template = in.new_template;
-    rec.backend_pose = backend->pose();
-    rec.map = map.step(in, *backend);
-    const auto t2 = Clock::now();
+    Clock::time_point t0, t1, t2;
+    try {
+      t0 = Clock::now();
+      backend->step(in);
+      t1 = Clock::now();
+      rec.backend_pose = backend->pose();
+      rec.map = map.step(in, *backend);
+      t2 = Clock::now();
+    } catch (const Error& e) {
+      if (replay_file.empty()) throw;
+      throw Error(e.kind(), replay_file + ":" + std::to_string(size_t{row.frame} + 2) + ": frame " +
+                                std::to_string(row.frame) + ": " + e.what());
+    }
     backend_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
     map_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
     run.frames.push_back(rec);

@@ -101,9 +101,12 @@ struct SlamRun {
 };
 
 /// Runs a back end and the experience map over the rows; dt is the frame
-/// period in seconds (1 / camera_hz).
+/// period in seconds (1 / camera_hz). `replay_file`, when given, is the
+/// replay the rows were read from (frame f on line f + 2, as readReplayCsv
+/// requires): an error of the back end or the map at a frame is rethrown
+/// (same kind) as "FILE:LINE: frame F: ...".
 SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backend,
-                   const SlamSettings& settings, double dt, size_t min_gap);
+                   const SlamSettings& settings, double dt, size_t min_gap, const std::string& replay_file = "");
 
 /// The map's loop closures against one-sequence ground truth, counted per
 /// frame as learning mode counts templates (docs/metrics.md), with

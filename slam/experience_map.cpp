@@ -1,6 +1,9 @@
 #include "slam/experience_map.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -9,6 +12,12 @@
 namespace ratvision::slam {
 
 constexpr double kPi = std::numbers::pi;
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 std::string toString(MapAction action) {
   switch (action) {
@@ -42,7 +51,12 @@ void ExperienceMap::create(const FrameInput& in, const Pose2& backend_pose) {
   e.backend_pose = backend_pose;
   const Pose2 base = current_ < 0 ? Pose2{} : experiences_[static_cast<size_t>(current_)].map;
   e.map = {base.x + accum_x_, base.y + accum_y_, wrapAngle(accum_facing_)};
+  if (!std::isfinite(e.map.x) || !std::isfinite(e.map.y)) {
+    throwInput("experience map: a new experience at frame " + std::to_string(in.frame) + " lies beyond the finite (" +
+               number(e.map.x) + ", " + number(e.map.y) + ")");
+  }
   experiences_.push_back(e);
+  from_dirty_.resize((experiences_.size() + 63) / 64, 0);
   if (by_template_.size() <= in.template_id) by_template_.resize(size_t{in.template_id} + 1);
   by_template_[in.template_id].push_back(e.id);
   if (current_ >= 0) link(static_cast<uint32_t>(current_), e.id, in.frame, false);
@@ -68,6 +82,8 @@ bool ExperienceMap::link(uint32_t from, uint32_t to, uint32_t frame, bool loop_c
   links_.push_back(k);
   experiences_[from].links_from.push_back(id);
   experiences_[to].links_to.push_back(id);
+  link_dirty_.push_back(1);
+  from_dirty_[from / 64] |= uint64_t{1} << (from % 64);
   return true;
 }
 
@@ -84,6 +100,11 @@ MapStep ExperienceMap::step(const FrameInput& in, const Backend& backend) {
   accum_x_ += in.odo.vtrans * in.dt * std::cos(accum_facing_);
   accum_y_ += in.odo.vtrans * in.dt * std::sin(accum_facing_);
   accum_time_s_ += in.dt;
+  if (!std::isfinite(accum_x_) || !std::isfinite(accum_y_) || !std::isfinite(accum_facing_) ||
+      !std::isfinite(accum_time_s_)) {
+    throwInput("experience map: the odometry integrated since the last experience is not finite (vtrans " +
+               number(in.odo.vtrans) + ", vrot " + number(in.odo.vrot) + ", dt " + number(in.dt) + ")");
+  }
 
   MapStep out;
   if (in.template_id != matching::kBlankTemplate) {
@@ -132,16 +153,67 @@ MapStep ExperienceMap::step(const FrameInput& in, const Backend& backend) {
   return out;
 }
 
+void ExperienceMap::touch(uint32_t e) {
+  const Experience& x = experiences_[e];
+  for (uint32_t l : x.links_from) link_dirty_[l] = 1;
+  if (!x.links_from.empty()) from_dirty_[e / 64] |= uint64_t{1} << (e % 64);
+  for (uint32_t l : x.links_to) {
+    link_dirty_[l] = 1;
+    const uint32_t f = links_[l].from;
+    from_dirty_[f / 64] |= uint64_t{1} << (f % 64);
+  }
+}
+
+int64_t ExperienceMap::nextDirty(size_t from) const {
+  size_t w = from / 64;
+  if (w >= from_dirty_.size()) return -1;
+  uint64_t bits = from_dirty_[w] & (~uint64_t{0} << (from % 64));
+  while (bits == 0) {
+    if (++w == from_dirty_.size()) return -1;
+    bits = from_dirty_[w];
+  }
+  return static_cast<int64_t>(w * 64 + static_cast<size_t>(std::countr_zero(bits)));
+}
+
+namespace {
+
+bool sameBits(const Pose2& a, const Pose2& b) {
+  return std::memcmp(&a.x, &b.x, sizeof(double)) == 0 && std::memcmp(&a.y, &b.y, sizeof(double)) == 0 &&
+         std::memcmp(&a.theta, &b.theta, sizeof(double)) == 0;
+}
+
+}  // namespace
+
 // Each link moves its two ends by exp_correction of the disagreement
 // between where `from` places `to` and where `to` is, in position and
-// heading (OpenRatSLAM's iterate).
+// heading (OpenRatSLAM's iterate), in a fixed order: experiences by id, the
+// links from each in the order they were made (Gauss-Seidel: every link
+// sees the moves of the links before it).
+//
+// Skipping is exact: a link's evaluation is a function of its two ends'
+// (x, y, theta) bits and its own constants, so a link whose last
+// evaluation left both ends unchanged, and whose ends have not changed
+// since, would change nothing again. Every link starts dirty; an
+// evaluation that changes an end's bits dirties every link at that end
+// (itself included). A dirtied link later in the order is evaluated in this
+// pass, one earlier in the next, as the plain loop would; a pass with no
+// dirty link ends the passes, as the rest would change nothing.
 void ExperienceMap::relax(int passes) {
   const double c = options_.exp_correction;
   for (int pass = 0; pass < passes; ++pass) {
-    for (Experience& from : experiences_) {
+    int64_t next = nextDirty(0);
+    if (next < 0) return;
+    for (; next >= 0; next = nextDirty(static_cast<size_t>(next) + 1)) {
+      const auto f = static_cast<uint32_t>(next);
+      from_dirty_[f / 64] &= ~(uint64_t{1} << (f % 64));
+      Experience& from = experiences_[f];
       for (uint32_t l : from.links_from) {
+        if (!link_dirty_[l]) continue;
+        link_dirty_[l] = 0;
+        ++link_evaluations_;
         const Link& k = links_[l];
         Experience& to = experiences_[k.to];
+        const Pose2 from_was = from.map, to_was = to.map;
         const double lx = from.map.x + k.d * std::cos(from.map.theta + k.heading);
         const double ly = from.map.y + k.d * std::sin(from.map.theta + k.heading);
         from.map.x += (to.map.x - lx) * c;
@@ -151,6 +223,8 @@ void ExperienceMap::relax(int passes) {
         const double df = angleDelta(from.map.theta + k.facing, to.map.theta);
         from.map.theta = wrapAngle(from.map.theta + df * c);
         to.map.theta = wrapAngle(to.map.theta - df * c);
+        if (!sameBits(from.map, from_was)) touch(f);
+        if (!sameBits(to.map, to_was)) touch(k.to);
       }
     }
   }

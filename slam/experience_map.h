@@ -81,7 +81,13 @@ class ExperienceMap {
 
   /// `passes` more relaxation passes over every link, as step() does
   /// exp_loops of them (OpenRatSLAM's iterate is a call of its own too).
+  /// Positions are bit for bit those of evaluating every link in every
+  /// pass; links that would leave their ends unchanged are skipped (see
+  /// the .cpp), so the cost follows what the passes change.
   void relax(int passes);
+
+  /// Link evaluations made by relax() so far (skipped links not counted).
+  uint64_t linkEvaluations() const { return link_evaluations_; }
 
   const std::vector<Experience>& experiences() const { return experiences_; }
   const std::vector<Link>& links() const { return links_; }
@@ -91,6 +97,9 @@ class ExperienceMap {
   void create(const FrameInput& in, const Pose2& backend_pose);
   bool link(uint32_t from, uint32_t to, uint32_t frame, bool loop_closure);
   void setCurrent(uint32_t id);
+  // A change of e's position or heading dirties every link at e.
+  void touch(uint32_t e);
+  int64_t nextDirty(size_t from) const;  // the first experience >= from with a dirty link from it, or -1
 
   ExperienceMapOptions options_;
   size_t min_gap_;
@@ -101,6 +110,14 @@ class ExperienceMap {
   int64_t previous_template_ = -1;
   // Odometry integrated since the current experience (OpenRatSLAM's accum_delta_*).
   double accum_x_ = 0.0, accum_y_ = 0.0, accum_facing_ = 0.0, accum_time_s_ = 0.0;
+  // The dirty set of relax(): a flag per link id, and a bit per experience
+  // id that some link from it may be dirty (the passes' order is
+  // experience by experience, so the bits are scanned word by word).
+  std::vector<uint8_t> link_dirty_;
+  std::vector<uint64_t> from_dirty_;
+  uint64_t link_evaluations_ = 0;
+
+  friend struct ExperienceMapTestAccess;  // tests/slam/plain_relaxation.h: the plain loop as a reference
 };
 
 }  // namespace ratvision::slam

@@ -5,7 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "datasets/synthetic_world.h"
+#include "eval/benchmark.h"
 #include "eval/result_files.h"
+#include "odometry/odometry_sources.h"
+#include "slam/backend.h"
+#include "tests/slam/plain_relaxation.h"
 #include "tests/support/temp_dir.h"
 
 namespace ratvision::eval {
@@ -49,6 +54,7 @@ TEST(Replay, BadRowsNameFileAndLine) {
       {"0,0,0\n", ":2:", "3 fields"},
       {"0,x,0,0\n", ":2:", "template 'x'"},
       {"", ":1:", "no frames"},
+      {"0,0,0,0\n\n1,0,0,0\n", ":4:", "an empty line before this row"},  // frame f is on line f + 2
   };
   for (const Case& c : cases) {
     const auto path = writeFile("bad_replay.csv", header + c.body);
@@ -187,6 +193,95 @@ TEST(MapMetrics, AnExperienceIsJudgedByTheFrameThatMadeIt) {
   EXPECT_EQ(m.lc.soft_claims, 1u);
   EXPECT_EQ(m.lc.expected, 1u);  // frame 5; frame 4's only pair is soft
   EXPECT_EQ(m.loop_closures, 3u);
+}
+
+TEST(Replay, TheSyntheticWorldsMapsAreBitForBitThePlainRelaxation) {
+  // `ratvision slam`'s input on the small synthetic world (160 x 120,
+  // intensity profile, exact odometry), replayed through each back end into
+  // two maps: one relaxing itself (the dirty set), one relaxed by the plain
+  // loop after every frame. Every experience agrees bit for bit after every
+  // frame, and runBackend gives the same map.
+  datasets::SynthOptions so;
+  so.width = 160;
+  so.height = 120;
+  datasets::SyntheticWorld world(so);
+  const SlamSettings settings = parseSlamSettings(Json::object(), "defaults", "defaults");
+  const double dt = 1.0 / settings.odometry.camera_hz;
+  const std::vector<odometry::OdometryStep> odo = odometry::syntheticOdometry(world, settings.odometry.camera_hz);
+  const size_t n = world.size();
+  std::unique_ptr<datasets::Sequence> seq = datasets::openSynthetic(std::move(world));
+  const datasets::GroundTruth gt(n, n);
+  DescriptorSpec spec;
+  spec.label = "intensity";
+  spec.descriptor = "intensity_profile";
+  BenchmarkOptions bo;
+  bo.retrieval = false;
+  const BenchmarkResult front = runBenchmark({spec}, Posing{seq.get(), nullptr, &gt, 50}, bo);
+  const std::vector<ReplayRow> rows = replayRows(front.runs.at(0).events, odo);
+  for (const std::string& name : slam::backendNames()) {
+    SCOPED_TRACE(name);
+    std::unique_ptr<slam::Backend> backend = slam::Backend::create(name, settings.backendOptions(name), name);
+    slam::ExperienceMapOptions none = settings.experience_map;
+    none.exp_loops = 0;
+    slam::ExperienceMap fast(settings.experience_map, 50), plain(none, 50);
+    int64_t largest = -1;
+    size_t links_back = 0;
+    for (const ReplayRow& row : rows) {
+      slam::FrameInput in;
+      in.frame = row.frame;
+      in.template_id = row.template_id;
+      in.new_template = row.template_id != matching::kBlankTemplate && static_cast<int64_t>(row.template_id) > largest;
+      if (in.new_template) largest = row.template_id;
+      in.odo = row.odo;
+      in.dt = dt;
+      backend->step(in);
+      const slam::MapStep a = fast.step(in, *backend), b = plain.step(in, *backend);
+      slam::testing::plainRelax(plain, settings.experience_map.exp_loops);
+      links_back += a.loop_closure;
+      ASSERT_EQ(a.action, b.action) << row.frame;
+      ASSERT_EQ(slam::testing::differingExperiences(fast.experiences(), plain.experiences(),
+                                                   "frame " + std::to_string(row.frame)),
+                0u);
+    }
+    EXPECT_GT(fast.experiences().size(), 100u);
+    EXPECT_GT(links_back, 0u);  // the second lap closes loops
+    const SlamRun run = runBackend(rows, name, settings, dt, 50);
+    EXPECT_EQ(slam::testing::differingExperiences(run.experiences, plain.experiences(), "runBackend"), 0u);
+  }
+}
+
+TEST(Replay, ABackEndsErrorNamesTheReplayFileAndLine) {
+  // 100 m/s at 10 Hz moves the pose cells' packet 10 cells a frame, beyond
+  // what their path integration can hold; the error names the row.
+  std::vector<ReplayRow> rows(6);
+  for (uint32_t f = 0; f < 6; ++f) {
+    rows[f].frame = f;
+    rows[f].template_id = f;
+    rows[f].odo = {f == 4 ? 1e5 : 1.0, 0.0};
+  }
+  const SlamSettings settings = parseSlamSettings(Json::object(), "defaults", "defaults");
+  for (const std::string& name : slam::backendNames()) {
+    try {
+      runBackend(rows, name, settings, 0.1, 5, "dir/r.csv");
+      // A back end that holds the speed is fine too; the map must then be finite.
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("dir/r.csv:6: frame 4: ", 0), 0u) << name << ": " << e.what();
+    }
+  }
+  // Beyond 1e6 (m/s or rad/s) the replay is refused as it is read.
+  const std::string header = "frame,template,vtrans,vrot\n";
+  for (const std::string row : {"1,1,1e308,0", "1,1,0,-1e308", "1,1,1000001,0", "1,1,-1e7,0"}) {
+    const auto path = writeFile("fast_replay.csv", header + "0,0,0,0\n" + row + "\n");
+    try {
+      readReplayCsv(path);
+      ADD_FAILURE() << "accepted: " << row;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInput);
+      EXPECT_TRUE(testing::has(e.what(), path.string() + ":3: odometry vtrans")) << e.what();
+      EXPECT_TRUE(testing::has(e.what(), "beyond 1e6")) << e.what();
+    }
+  }
+  EXPECT_EQ(readReplayCsv(writeFile("fast_replay.csv", header + "0,0,1e6,-1e6\n")).size(), 1u);  // the bound itself
 }
 
 }  // namespace

@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <numbers>
+#include <random>
+#include <string>
 
 #include "common/error.h"
 #include "slam/experience_map.h"
+#include "tests/slam/plain_relaxation.h"
 
 namespace ratvision::slam {
 namespace {
@@ -226,6 +231,141 @@ TEST(ExperienceMap, AnglesWrapToMinusPiExclusivePiInclusive) {
   EXPECT_NEAR(wrapAngle(3 * kPi / 2), -kPi / 2, 1e-15);
   EXPECT_NEAR(angleDelta(kPi - 0.1, -kPi + 0.1), 0.2, 1e-12);
   EXPECT_NEAR(angleDelta(-kPi + 0.1, kPi - 0.1), -0.2, 1e-12);
+}
+
+// Bit for bit against the plain loop (tests/slam/plain_relaxation.h): map
+// `fast` relaxes itself (exp_loops passes after each frame), map `plain`
+// has exp_loops 0 and is relaxed by the reference loop after each frame.
+// Both see the same frames, so they make the same links as long as their
+// positions agree; every experience is compared after every frame.
+struct Twin {
+  ExperienceMap fast, plain;
+  ScriptedBackend be;
+  int passes;
+  size_t frames = 0;
+  uint64_t plain_evaluations = 0;  // link evaluations of the reference loop
+
+  static ExperienceMapOptions without(ExperienceMapOptions o) {
+    o.exp_loops = 0;
+    return o;
+  }
+  Twin(const ExperienceMapOptions& o, size_t gap) : fast(o, gap), plain(without(o), gap), passes(o.exp_loops) {}
+
+  // One frame at back-end pose `at`; false (and a failure) once they differ.
+  bool step(const FrameInput& in, const Pose2& at) {
+    be.at = at;
+    const MapStep a = fast.step(in, be), b = plain.step(in, be);
+    testing::plainRelax(plain, passes);
+    plain_evaluations += static_cast<uint64_t>(passes) * plain.links().size();
+    ++frames;
+    EXPECT_EQ(a.action, b.action) << "frame " << in.frame;
+    EXPECT_EQ(a.experience, b.experience) << "frame " << in.frame;
+    return testing::differingExperiences(fast.experiences(), plain.experiences(),
+                                         "frame " + std::to_string(in.frame)) == 0 &&
+           a.action == b.action && fast.links().size() == plain.links().size();
+  }
+};
+
+TEST(ExperienceMapRelaxation, AChainOfNewViewsIsBitForBitThePlainLoopAndSettles) {
+  // 3000 new views driving and turning: every frame a new experience and a
+  // link from the last. The chain agrees with itself to rounding, so most
+  // links settle into exact no-ops and are skipped.
+  ExperienceMapOptions o;
+  Twin t(o, 50);
+  for (uint32_t f = 0; f < 3000; ++f) {
+    ASSERT_TRUE(t.step(frame(f, f, 1.5, 0.3, 0.1), {f * 2.0, 0, 0})) << f;
+  }
+  EXPECT_EQ(t.fast.experiences().size(), 3000u);
+  EXPECT_LT(t.fast.linkEvaluations() * 20, t.plain_evaluations)
+      << t.fast.linkEvaluations() << " of " << t.plain_evaluations;
+}
+
+// Laps of `lap` places on a circle, every place a view on the first lap;
+// later laps see the views of every `recognised`-th place again (a loop
+// closure to the first lap's experience) and new views elsewhere; the
+// odometry turns `drift` too fast so that the closures disagree.
+void laps(Twin& t, uint32_t lap, uint32_t n_laps, uint32_t recognised, double drift, double dt = 0.1) {
+  uint32_t next_template = 0;
+  for (uint32_t f = 0; f < lap * n_laps; ++f) {
+    const uint32_t p = f % lap;
+    const bool seen = f >= lap && p % recognised == 0;
+    const uint32_t tmpl = seen ? p : next_template++;
+    const double a = 2 * kPi * p / lap, radius = lap / (2 * kPi);
+    const Pose2 at{radius * std::cos(a), radius * std::sin(a), 0.0};
+    ASSERT_TRUE(t.step(frame(f, tmpl, 1.0 / dt, (1.0 + drift) * 2 * kPi / lap / dt, dt), at)) << f;
+  }
+}
+
+TEST(ExperienceMapRelaxation, ChainsWithLoopClosuresAreBitForBitThePlainLoop) {
+  for (double c : {0.5, 1.0, 0.3}) {
+    SCOPED_TRACE("exp_correction " + std::to_string(c));
+    ExperienceMapOptions o;
+    o.exp_correction = c;
+    Twin t(o, 20);
+    laps(t, 200, 4, 10, 0.002);
+    size_t closures = 0;
+    for (const Link& l : t.fast.links()) closures += l.loop_closure;
+    EXPECT_GT(closures, 30u);
+  }
+  // One pass per frame, and 25: the order of passes and frames matters.
+  for (int loops : {1, 25}) {
+    ExperienceMapOptions o;
+    o.exp_loops = loops;
+    Twin t(o, 20);
+    laps(t, 100, 3, 5, 0.01);
+  }
+}
+
+TEST(ExperienceMapRelaxation, RandomGraphsAreBitForBitThePlainLoop) {
+  // Random views (new or seen) and back-end poses: the map makes, reuses
+  // and links experiences at random, including many links at one
+  // experience and links back to earlier ones in the order.
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    ExperienceMapOptions o;
+    o.exp_loops = 1 + static_cast<int>(rng() % 12);
+    o.exp_correction = std::uniform_real_distribution<double>(0.05, 1.0)(rng);
+    o.exp_delta_pc_threshold = 2.0;
+    Twin t(o, 5);
+    uint32_t templates = 0;
+    std::uniform_real_distribution<double> pos(0.0, 6.0), speed(-2.0, 3.0), turn(-1.0, 1.0);
+    for (uint32_t f = 0; f < 600; ++f) {
+      const uint32_t r = static_cast<uint32_t>(rng() % 10);
+      const uint32_t tmpl = templates == 0 || r < 3 ? templates++
+                            : r == 9           ? matching::kBlankTemplate
+                                               : static_cast<uint32_t>(rng() % templates);
+      ASSERT_TRUE(t.step(frame(f, tmpl, speed(rng), turn(rng), 0.1), {pos(rng), pos(rng), 0})) << f;
+    }
+    EXPECT_GT(t.fast.links().size(), t.fast.experiences().size());  // not a tree
+  }
+}
+
+TEST(ExperienceMapRelaxation, RelaxAfterStepsWithoutPassesIsThePlainLoop) {
+  // exp_loops 0 while the map grows, then relax(n) calls of several sizes
+  // (as bench_experience_map does): the dirty set covers every new link.
+  ExperienceMapOptions o;
+  o.exp_loops = 0;
+  ExperienceMap fast(o, 20), plain(o, 20);
+  ScriptedBackend be;
+  uint32_t next = 0;
+  for (uint32_t f = 0; f < 900; ++f) {
+    const uint32_t p = f % 300;
+    const uint32_t tmpl = f >= 300 && p % 7 == 0 ? p : next++;
+    const double a = 2 * kPi * p / 300, radius = 300 / (2 * kPi);
+    be.at = {radius * std::cos(a), radius * std::sin(a), 0};
+    fast.step(frame(f, tmpl, 10.0, 1.003 * 2 * kPi / 300 / 0.1, 0.1), be);
+    plain.step(frame(f, tmpl, 10.0, 1.003 * 2 * kPi / 300 / 0.1, 0.1), be);
+    if (f % 97 == 0) {
+      fast.relax(static_cast<int>(f % 5));
+      testing::plainRelax(plain, static_cast<int>(f % 5));
+    }
+  }
+  for (int passes : {1, 10, 100}) {
+    fast.relax(passes);
+    testing::plainRelax(plain, passes);
+    EXPECT_EQ(testing::differingExperiences(fast.experiences(), plain.experiences(), std::to_string(passes)), 0u);
+  }
 }
 
 }  // namespace
