@@ -3,8 +3,12 @@
 // finite on degenerate input.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -271,6 +275,81 @@ TEST(SlamCli, BadInputIsOneLineNamingItAndLeavesNoFolder) {
     EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
+}
+
+TEST(SlamCli, AReplayThatIsNotARegularFileFailsAtOnce) {
+  // A FIFO (nobody writes it: reading would block forever) and /dev/zero
+  // (reading would never end): refused before reading, in well under a
+  // second, one line naming the file.
+  const fs::path fifo = tmpRoot() / "replay_fifo.csv";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const fs::path& file : {fifo, fs::path("/dev/zero")}) {
+    const fs::path out = fresh("slam_not_regular");
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string(), "timeout 20");
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 4) << file << ": " << r.err;
+    EXPECT_LT(s, 1.0) << file;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST(SlamCli, AnAbsurdReplaySpeedNamesTheReplayLine) {
+  // 1e308 m/s used to end in a config error blaming pc_global_inhib.
+  const std::string header = "frame,template,vtrans,vrot\n";
+  for (const std::string row : {"2,1,1e308,0", "2,1,0,-1e308"}) {
+    const fs::path file = writeFile("replay_fast.csv", header + "0,0,1,0\n1,0,1,0\n" + row + "\n3,1,1,0\n");
+    const fs::path out = fresh("slam_fast");
+    const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 4) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(file.string() + ":4: odometry vtrans"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("pc_global_inhib"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST(SlamCli, AReplayWithoutGroundTruthShowsItsMapScoresAsMissing) {
+  const std::string header = "frame,template,vtrans,vrot\n";
+  std::string text = header;
+  for (int f = 0; f < 200; ++f) text += std::to_string(f) + "," + std::to_string(f % 100) + ",1,0.05\n";
+  const fs::path file = writeFile("replay_unscored.csv", text);
+  const fs::path out = fresh("slam_unscored");
+  const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  size_t rows = 0;
+  std::istringstream table(r.out);
+  for (std::string line; std::getline(table, line);) {
+    if (line.rfind("replay ", 0) != 0) continue;
+    std::istringstream cells(line);
+    std::vector<std::string> c;
+    for (std::string w; cells >> w;) c.push_back(w);
+    ASSERT_EQ(c.size(), 9u) << line;
+    EXPECT_EQ(c[4], "-") << line;  // map P
+    EXPECT_EQ(c[5], "-") << line;  // map R
+    EXPECT_EQ(c[7], "-") << line;  // ATE
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2u) << r.out;
+}
+
+TEST(SlamCli, ADefaultDescriptorThatCannotRunIsReportedSkippedAsBenchDoes) {
+  // Every default descriptor on the small world: ORB cannot run on 160 x 120
+  // frames; `slam` says so in its table and results.json, as `bench` does.
+  const fs::path out = fresh("slam_defaults");
+  const Result r = run("slam --quiet --backend cuf --synth-config " + smallWorldConfig().string() + " --out " +
+                       out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("orb"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skipped: "), std::string::npos) << r.out;
+  const Json j = Json::parse(slurp(out / "results.json"));
+  ASSERT_TRUE(j.contains("skipped")) << j.dump();
+  ASSERT_EQ(j["skipped"].size(), 1u) << j["skipped"].dump();
+  EXPECT_EQ(j["skipped"][0]["descriptor"], "orb");
+  EXPECT_FALSE(j["skipped"][0]["skipped"].get<std::string>().empty());
 }
 
 }  // namespace

@@ -251,22 +251,25 @@ TEST(Replay, TheSyntheticWorldsMapsAreBitForBitThePlainRelaxation) {
 }
 
 TEST(Replay, ABackEndsErrorNamesTheReplayFileAndLine) {
-  // 100 m/s at 10 Hz moves the pose cells' packet 10 cells a frame, beyond
-  // what their path integration can hold; the error names the row.
+  // Standing still, then at frame 4 a speed whose move over a (huge) frame
+  // period overflows: each back end (or the map) fails at that frame, and
+  // the error names the replay's row (frame 4 is on line 6).
   std::vector<ReplayRow> rows(6);
   for (uint32_t f = 0; f < 6; ++f) {
     rows[f].frame = f;
     rows[f].template_id = f;
-    rows[f].odo = {f == 4 ? 1e5 : 1.0, 0.0};
+    rows[f].odo = {f == 4 ? 1e5 : 0.0, 0.0};
   }
   const SlamSettings settings = parseSlamSettings(Json::object(), "defaults", "defaults");
   for (const std::string& name : slam::backendNames()) {
     try {
-      runBackend(rows, name, settings, 0.1, 5, "dir/r.csv");
-      // A back end that holds the speed is fine too; the map must then be finite.
+      runBackend(rows, name, settings, 1e304, 5, "dir/r.csv");
+      ADD_FAILURE() << name << ": no error";
     } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInput) << e.what();
       EXPECT_EQ(std::string(e.what()).rfind("dir/r.csv:6: frame 4: ", 0), 0u) << name << ": " << e.what();
     }
+    EXPECT_THROW(runBackend(rows, name, settings, 1e304, 5), Error);  // without a file: the back end's own error
   }
   // Beyond 1e6 (m/s or rad/s) the replay is refused as it is read.
   const std::string header = "frame,template,vtrans,vrot\n";
