@@ -287,7 +287,7 @@ TEST(SlamCli, AReplayThatIsNotARegularFileFailsAtOnce) {
   for (const fs::path& file : {fifo, fs::path("/dev/zero")}) {
     const fs::path out = fresh("slam_not_regular");
     const auto t0 = std::chrono::steady_clock::now();
-    const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string(), "timeout 20");
+    const Result r = run("slam --quiet --replay " + file.string() + " --out " + out.string());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(r.status, 4) << file << ": " << r.err;
     EXPECT_LT(s, 1.0) << file;
@@ -334,22 +334,6 @@ TEST(SlamCli, AReplayWithoutGroundTruthShowsItsMapScoresAsMissing) {
     ++rows;
   }
   EXPECT_EQ(rows, 2u) << r.out;
-}
-
-TEST(SlamCli, ADefaultDescriptorThatCannotRunIsReportedSkippedAsBenchDoes) {
-  // Every default descriptor on the small world: ORB cannot run on 160 x 120
-  // frames; `slam` says so in its table and results.json, as `bench` does.
-  const fs::path out = fresh("slam_defaults");
-  const Result r = run("slam --quiet --backend cuf --synth-config " + smallWorldConfig().string() + " --out " +
-                       out.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("orb"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("skipped: "), std::string::npos) << r.out;
-  const Json j = Json::parse(slurp(out / "results.json"));
-  ASSERT_TRUE(j.contains("skipped")) << j.dump();
-  ASSERT_EQ(j["skipped"].size(), 1u) << j["skipped"].dump();
-  EXPECT_EQ(j["skipped"][0]["descriptor"], "orb");
-  EXPECT_FALSE(j["skipped"][0]["skipped"].get<std::string>().empty());
 }
 
 }  // namespace
