@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 
 #include <opencv2/core/utils/logger.hpp>
@@ -54,6 +55,21 @@ CLI::Validator integerIn(long long lo, long long hi) {
         return "";
       },
       "INT in " + range);
+}
+
+CLI::Validator unsignedInteger64() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        // from_chars takes no '+', and into an unsigned type no '-'; out of range is an error, not a wrap.
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end) {
+          return "'" + abbreviate(text) + "' is not an integer in [0, 18446744073709551615]";
+        }
+        return "";
+      },
+      "UINT64");
 }
 
 CLI::Validator positiveNumber(double hi) {

@@ -17,6 +17,9 @@ void silenceLibraryOutput();
 /// Validators for numeric flags, checked on the text before conversion, so
 /// that `-1` or `18446744073709551616` never wraps into a huge unsigned.
 CLI::Validator integerIn(long long lo, long long hi);
+/// An unsigned 64-bit integer written as plain digits (no sign, no space):
+/// `--seed`, whose range is all of uint64_t.
+CLI::Validator unsignedInteger64();
 /// A finite number in (0, hi].
 CLI::Validator positiveNumber(double hi);
 /// A heading tolerance in degrees: [0, 180], or -1 for "ignore headings".

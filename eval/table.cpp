@@ -244,9 +244,8 @@ std::vector<TableRun> readTuneFolder(const fs::path& folder) {
   const std::string name = folder.string();
   const fs::path file = folder / "trials.jsonl";
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throwInput(name + ": no trials.jsonl (not a tune folder `ratvision tune` made)");
-  if (!std::ifstream(file)) throwInput(name + ": cannot read trials.jsonl");
-  const TrialLog log = readTrialLog(file);
+  if (!fs::exists(fs::symlink_status(file, ec))) throwInput(name + ": no trials.jsonl (not a tune folder `ratvision tune` made)");
+  const TrialLog log = readTrialLog(file);  // the one checked reader: a folder, a pipe or a damaged line is an input error
   const Json& sweep = log.sweep;
   if (!sweep.is_object()) throwInput(file.string() + ": no sweep (the first line is not a complete {\"sweep\": ...})");
   for (const char* k : {"descriptor", "mode"})

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
+#include <map>
 #include <numeric>
 #include <random>
-#include <sstream>
+#include <set>
+#include <unordered_map>
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 namespace ratvision::eval {
 namespace {
@@ -22,7 +24,17 @@ double tidy(double v) {
   return std::strtod(buf, nullptr);
 }
 
-constexpr size_t kMaxGrid = 10'000'000;
+// A count as a message shows it: 1000000000000, not 1e+12; 1e+300 beyond 10^15.
+std::string countText(long double n) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, n < 1e15L ? "%.0Lf" : "%.3Lg", n);
+  return buf;
+}
+
+[[noreturn]] void tooMany(const std::string& where, long double n, const char* what) {
+  throwConfig(where + ": " + countText(n) + " " + what + ", more than the limit of " + std::to_string(kMaxGrid) +
+              " (a search space describes at most that many trials)");
+}
 
 std::string validKeys(const Json& options) {
   std::string list;
@@ -62,13 +74,17 @@ std::vector<Json> rangeValues(const Json& range, const Json& like, const std::st
   if (lo > hi) throwConfig(where + ": empty range (min " + detail::shortDump(Json(lo)) + " > max " + detail::shortDump(Json(hi)) + ")");
   std::vector<Json> out;
   const bool log = range.contains("log");
+  // Each branch counts its values from the description first: a count of
+  // 1e12 is refused before a single value is made.
   if (log) {
     if (!range["log"].is_boolean() || !range["log"].get<bool>()) throwConfig(where + ": 'log' must be true");
     if (range.contains("step")) throwConfig(where + ": give 'step' or 'log' with 'count', not both");
     const double c = numberField(range, "count", where);
     if (c < 1 || c != std::floor(c)) throwConfig(where + ": 'count' must be a whole number >= 1, got " + detail::shortDump(range["count"]));
+    if (c > static_cast<double>(kMaxGrid)) tooMany(where, c, "values");
     if (lo <= 0) throwConfig(where + ": a log range needs min > 0");
     const auto n = static_cast<size_t>(c);
+    out.reserve(n);
     for (size_t i = 0; i < n; ++i) {
       const double v = n == 1 ? lo : std::exp(std::log(lo) + (std::log(hi) - std::log(lo)) * static_cast<double>(i) / static_cast<double>(n - 1));
       out.push_back(asOptionValue(i + 1 == n ? hi : tidy(v), like, where));
@@ -78,17 +94,20 @@ std::vector<Json> rangeValues(const Json& range, const Json& like, const std::st
     const double step = numberField(range, "step", where);
     if (step == 0) throwConfig(where + ": 'step' is zero");
     if (step < 0) throwConfig(where + ": 'step' " + detail::shortDump(range["step"]) + " has the wrong sign (min <= max needs a positive step)");
-    const double n = std::floor((hi - lo) / step + 1e-9) + 1;
-    if (n > static_cast<double>(kMaxGrid)) throwConfig(where + ": more than 10 million values");
+    const long double n = std::floor(static_cast<long double>(hi - lo) / step + 1e-9L) + 1;  // inf for a tiny step: refused
+    if (!(n <= static_cast<long double>(kMaxGrid))) tooMany(where, n, "values");
+    out.reserve(static_cast<size_t>(n));
     for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
       const double v = lo + static_cast<double>(i) * step;
       out.push_back(asOptionValue(std::abs(v - hi) <= 1e-9 * step ? hi : tidy(v), like, where));  // 0.1 + 2 * 0.1 is 0.3
     }
   }
-  // Integer rounding of a log range can repeat a value: keep the first.
+  // Integer rounding of a log range can repeat a value: keep the first (a
+  // set of the values seen, so a million values take a second, not hours).
+  std::set<Json> seen;
   std::vector<Json> unique;
-  for (const Json& v : out)
-    if (std::find(unique.begin(), unique.end(), v) == unique.end()) unique.push_back(v);
+  for (Json& v : out)
+    if (seen.insert(v).second) unique.push_back(std::move(v));
   return unique;
 }
 
@@ -113,10 +132,11 @@ std::vector<SearchDimension> parseSearchSpace(const Json& space, const Json& opt
     SearchDimension d{key, {}};
     if (value.is_array()) {
       if (value.empty()) throwConfig(at + ": empty list");
+      std::set<Json> seen;
       for (const Json& v : value) {
         if (!sameType(v, *like)) throwConfig(at + ": " + detail::shortDump(v) + " is of the wrong type (the option is " + detail::shortDump(*like) + ")");
         Json typed = like->is_number_integer() ? Json(static_cast<int64_t>(v.get<double>())) : v;
-        if (std::find(d.values.begin(), d.values.end(), typed) == d.values.end()) d.values.push_back(typed);
+        if (seen.insert(typed).second) d.values.push_back(typed);
       }
     } else if (value.is_object()) {
       d.values = rangeValues(value, *like, at);
@@ -125,18 +145,24 @@ std::vector<SearchDimension> parseSearchSpace(const Json& space, const Json& opt
     }
     dims.push_back(std::move(d));
   }
-  gridSize(dims);  // refuses grids too large to list
+  try {
+    gridSize(dims);  // refuses grids too large to list
+  } catch (const Error& e) {
+    throwConfig(where + ": " + e.what());
+  }
   return dims;
 }
 
 size_t gridSize(const std::vector<SearchDimension>& dims) {
-  size_t n = 1;
+  long double n = 1;
+  std::string sizes;
   for (const auto& d : dims) {
     if (d.values.empty()) return 0;
-    if (n > kMaxGrid / d.values.size()) throwConfig("search space: more than 10 million trials");
-    n *= d.values.size();
+    n *= static_cast<long double>(d.values.size());
+    sizes += (sizes.empty() ? "" : " x ") + std::to_string(d.values.size()) + " " + abbreviate(d.key);
   }
-  return n;
+  if (n > static_cast<long double>(kMaxGrid)) tooMany("search space: " + sizes, n, "trials");
+  return static_cast<size_t>(n);
 }
 
 Trial gridTrial(const std::vector<SearchDimension>& dims, size_t index) {
@@ -157,18 +183,32 @@ std::vector<Trial> gridTrials(const std::vector<SearchDimension>& dims) {
   return out;
 }
 
-std::vector<Trial> randomTrials(const std::vector<SearchDimension>& dims, size_t count, uint64_t seed) {
+std::vector<size_t> randomIndices(const std::vector<SearchDimension>& dims, size_t count, uint64_t seed) {
   const size_t n = gridSize(dims);
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::mt19937_64 engine(seed);
   const size_t k = std::min(count, n);
-  std::vector<Trial> out;
+  // The partial Fisher-Yates shuffle of 0..n-1 with the displaced positions
+  // kept in a map: the same draw as over a list of n, in memory of k.
+  std::unordered_map<size_t, size_t> moved;
+  const auto at = [&](size_t p) {
+    const auto it = moved.find(p);
+    return it == moved.end() ? p : it->second;
+  };
+  std::mt19937_64 engine(seed);
+  std::vector<size_t> out;
+  out.reserve(k);
   for (size_t i = 0; i < k; ++i) {
     const size_t j = i + static_cast<size_t>(engine() % (n - i));
-    std::swap(order[i], order[j]);
-    out.push_back(gridTrial(dims, order[i]));
+    const size_t vi = at(i), vj = at(j);
+    moved[j] = vi;
+    moved.erase(i);  // never read again
+    out.push_back(vj);
   }
+  return out;
+}
+
+std::vector<Trial> randomTrials(const std::vector<SearchDimension>& dims, size_t count, uint64_t seed) {
+  std::vector<Trial> out;
+  for (size_t i : randomIndices(dims, count, seed)) out.push_back(gridTrial(dims, i));
   return out;
 }
 
@@ -193,6 +233,14 @@ std::vector<Trial> shardOf(const std::vector<Trial>& trials, const Shard& shard)
   return out;
 }
 
+std::vector<size_t> shardOf(const std::vector<size_t>& indices, const Shard& shard) {
+  std::vector<size_t> out;
+  for (size_t p = shard.index - 1; p < indices.size(); p += shard.count) out.push_back(indices[p]);
+  return out;
+}
+
+std::string shardText(const Shard& shard) { return std::to_string(shard.index) + "/" + std::to_string(shard.count); }
+
 const std::vector<std::string>& tuneMetricNames() {
   static const std::vector<std::string> kNames = {"auc", "r_at_100p", "recall_at_1", "max_f1", "f1", "precision", "recall"};
   return kNames;
@@ -215,37 +263,130 @@ Json trialMetrics(const DescriptorResult& run, bool retrieval) {
   return m;
 }
 
+namespace {
+
+// The checks of one trial log, each error naming "FILE:LINE".
+class TrialLogReader {
+ public:
+  explicit TrialLogReader(const std::filesystem::path& path) : file_(path.string()) {}
+
+  // The first line: {"shard": "i/N", "sweep": {...}}, "shard" optional.
+  void readSweep(const Json& j, TrialLog& log) {
+    if (!j.is_object() || !j.contains("sweep")) fail("the first line must be the sweep {\"sweep\": {...}}");
+    for (const auto& [k, unused] : j.items())
+      if (k != "sweep" && k != "shard") fail("unknown field '" + abbreviate(k) + "' in the sweep line (valid: shard, sweep)");
+    if (const auto sh = j.find("shard"); sh != j.end()) {
+      if (!sh->is_string()) fail("'shard' must be a string \"i/N\", got " + detail::shortDump(*sh));
+      try {
+        log.shard = shardText(parseShard(sh->get<std::string>()));
+      } catch (const Error&) {
+        fail("'shard' must be \"i/N\" with 1 <= i <= N, got " + detail::shortDump(*sh));
+      }
+    }
+    const Json& s = j["sweep"];
+    if (!s.is_object()) fail("'sweep' must be an object, got " + detail::shortDump(s));
+    field(s, "descriptor", "a string", [](const Json& v) { return v.is_string(); });
+    for (const char* k : {"base_options", "dataset"}) field(s, k, "an object", [](const Json& v) { return v.is_object(); });
+    const auto& names = tuneMetricNames();
+    field(s, "metric", "one of auc, r_at_100p, recall_at_1, max_f1, f1, precision, recall", [&](const Json& v) {
+      return v.is_string() && std::find(names.begin(), names.end(), v.get<std::string>()) != names.end();
+    });
+    field(s, "mode", "\"retrieval\" or \"learning\"", [](const Json& v) { return v == "retrieval" || v == "learning"; });
+    field(s, "strategy", "\"grid\" or \"random\"", [](const Json& v) { return v == "grid" || v == "random"; });
+    // Written by every tune run; absent in hand-made logs.
+    const auto optional = [&](const char* k, const char* want, bool (*ok)(const Json&)) {
+      if (s.contains(k) && !s[k].is_null() && !ok(s[k])) fail("sweep field '" + std::string(k) + "' must be " + want + ", got " + detail::shortDump(s[k]));
+    };
+    optional("seed", "an unsigned integer or null", [](const Json& v) { return v.is_number_unsigned(); });
+    optional("trials", "an unsigned integer or null", [](const Json& v) { return v.is_number_unsigned(); });
+    optional("min_gap", "an integer or null", [](const Json& v) { return v.is_number_integer(); });
+    optional("store", "a string or null", [](const Json& v) { return v.is_string(); });
+    field(s, "space", "an object of option: [values]", [](const Json& v) { return v.is_object() && !v.empty(); });
+    for (const auto& [key, values] : s["space"].items()) {
+      const std::string at = "sweep space '" + abbreviate(key) + "'";
+      if (!values.is_array() || values.empty()) fail(at + " must be a non-empty list of values, got " + detail::shortDump(values));
+      for (const Json& v : values)
+        if (!v.is_primitive() || v.is_null()) fail(at + ": " + detail::shortDump(v) + " is not an option value");
+      if (!s["base_options"].contains(key)) fail(at + " is not an option of the sweep's base_options");
+      log.dims.push_back({key, values.get<std::vector<Json>>()});
+    }
+    try {
+      grid_ = gridSize(log.dims);
+    } catch (const Error& e) {
+      fail(std::string("the sweep's space: ") + e.what());
+    }
+    log.sweep = s;
+  }
+
+  // A trial line: {"trial": i, "params": grid point i, "metrics": {name: number or null}, "seconds": s}.
+  void readTrial(const Json& j, const TrialLog& log) {
+    if (!j.is_object()) fail("not a trial line {\"trial\", \"params\", \"metrics\", \"seconds\"}, got " + detail::shortDump(j));
+    for (const auto& [k, unused] : j.items())
+      if (k != "trial" && k != "params" && k != "metrics" && k != "seconds")
+        fail("unknown field '" + abbreviate(k) + "' (a trial line has trial, params, metrics, seconds)");
+    field(j, "trial", "an unsigned integer", [](const Json& v) { return v.is_number_unsigned(); });
+    field(j, "params", "an object", [](const Json& v) { return v.is_object(); });
+    field(j, "metrics", "an object", [](const Json& v) { return v.is_object(); });
+    field(j, "seconds", "a number", [](const Json& v) { return v.is_number(); });
+    const size_t index = j["trial"].get<size_t>();
+    if (index >= grid_) fail("trial " + std::to_string(index) + " is outside the sweep's grid of " + std::to_string(grid_) + " points");
+    const Json& params = j["params"];
+    for (const auto& [k, unused] : params.items())
+      if (!log.sweep["space"].contains(k)) fail("params '" + abbreviate(k) + "' is not a key of the sweep's space");
+    const Trial point = gridTrial(log.dims, index);
+    for (const auto& [k, want] : point.params.items()) {
+      const auto got = params.find(k);
+      if (got == params.end()) fail("params lack '" + abbreviate(k) + "' of the sweep's space");
+      if (*got != want)
+        fail("params are not grid point " + std::to_string(index) + " of the sweep's space: '" + abbreviate(k) + "' is " +
+             detail::shortDump(*got) + ", the grid has " + detail::shortDump(want));
+    }
+    for (const auto& [k, v] : j["metrics"].items())
+      if (!v.is_number() && !v.is_null()) fail("metrics '" + abbreviate(k) + "' must be a number or null, got " + detail::shortDump(v));
+    const auto [it, added] = lines_.emplace(index, line_);
+    if (!added) fail("trial " + std::to_string(index) + " is given twice (lines " + std::to_string(it->second) + " and " + std::to_string(line_) + ")");
+  }
+
+  std::string where() const { return file_ + ":" + std::to_string(line_); }
+  void setLine(size_t line) { line_ = line; }
+  [[noreturn]] void fail(const std::string& what) const { throwInput(where() + ": " + what); }
+
+ private:
+  template <class Ok>
+  void field(const Json& j, const char* key, const std::string& want, Ok ok) const {
+    const auto it = j.find(key);
+    const std::string prefix = line_ == 1 ? "sweep field '" : "'";
+    if (it == j.end()) fail("missing " + prefix + key + "'");
+    if (!ok(*it)) fail(prefix + key + "' must be " + want + ", got " + detail::shortDump(*it));
+  }
+
+  std::string file_;
+  size_t line_ = 0;
+  size_t grid_ = 0;
+  std::map<size_t, size_t> lines_;  // trial -> its line
+};
+
+}  // namespace
+
 TrialLog readTrialLog(const std::filesystem::path& path) {
   TrialLog log;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return log;
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = readTextFile(path);  // refuses folders, pipes and devices before reading
+  if (text.empty()) throwInput(path.string() + ": empty (not even the sweep line; not a log `ratvision tune` wrote)");
+  TrialLogReader reader(path);
   size_t pos = 0, line_no = 0;
   while (pos < text.size()) {
-    ++line_no;
+    reader.setLine(++line_no);
     const size_t nl = text.find('\n', pos);
-    const std::string where = path.string() + ":" + std::to_string(line_no);
     if (nl == std::string::npos) {  // cut short: written up to a kill
+      if (line_no == 1) reader.fail("the sweep line is cut short");
       log.dropped_partial = true;
       break;
     }
-    const std::string line = text.substr(pos, nl - pos);
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const Json::exception&) {
-      throwInput(where + ": not a JSON line");
-    }
+    const Json j = parseJson(text.substr(pos, nl - pos), reader.where(), ErrorKind::kInput);
     if (line_no == 1) {
-      if (!j.is_object() || !j.contains("sweep")) throwInput(where + ": the first line must be the sweep {\"sweep\": ...}");
-      log.sweep = j["sweep"];
+      reader.readSweep(j, log);
     } else {
-      if (!j.is_object() || !j.contains("trial") || !j["trial"].is_number_unsigned() || !j.contains("params") ||
-          !j.contains("metrics")) {
-        throwInput(where + ": not a trial line {\"trial\", \"params\", \"metrics\", \"seconds\"}");
-      }
+      reader.readTrial(j, log);
       log.trials.push_back(j);
     }
     pos = nl + 1;

@@ -10,8 +10,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -49,6 +52,19 @@ std::map<size_t, Json> trialMetrics(const fs::path& dir) {
     out[j["trial"].get<size_t>()] = j["metrics"];
   }
   return out;
+}
+
+// Three shards of the default space, made once.
+const std::vector<fs::path>& threeShards() {
+  static const std::vector<fs::path> dirs = [] {
+    std::vector<fs::path> d;
+    for (int i = 1; i <= 3; ++i) {
+      d.push_back(fresh("tune_shard" + std::to_string(i)));
+      EXPECT_EQ(tune(d.back(), "--shard " + std::to_string(i) + "/3").status, 0);
+    }
+    return d;
+  }();
+  return dirs;
 }
 
 TEST(TuneCli, RanksEveryTrialAndItsBestIsWhatBenchGets) {
@@ -143,9 +159,7 @@ TEST(TuneCli, ThreeShardsTogetherAreTheWholeSweep) {
   const fs::path whole = fresh("tune_all");
   ASSERT_EQ(tune(whole).status, 0);
   std::map<size_t, Json> merged;
-  for (int i = 1; i <= 3; ++i) {
-    const fs::path dir = fresh("tune_shard" + std::to_string(i));
-    ASSERT_EQ(tune(dir, "--shard " + std::to_string(i) + "/3").status, 0);
+  for (const fs::path& dir : threeShards()) {
     const auto part = trialMetrics(dir);
     EXPECT_EQ(part.size(), 2u);
     for (const auto& [k, v] : part) EXPECT_TRUE(merged.emplace(k, v).second) << "trial " << k << " in two shards";
@@ -261,6 +275,246 @@ TEST(TuneCli, BadInputIsOneLineNamingItAndLeavesNothing) {
   EXPECT_EQ(u.status, 5) << u.err;
   EXPECT_NE(u.err.find("not a tune folder"), std::string::npos) << u.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(mine), fs::directory_iterator()), 1);
+}
+
+// The lines of a file, without their newlines.
+std::vector<std::string> fileLinesOf(const fs::path& path) {
+  std::vector<std::string> out;
+  std::istringstream in(slurp(path));
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+// A finished tune folder of the default space (made once).
+const fs::path& finishedTune() {
+  static const fs::path dir = [] {
+    const fs::path d = fresh("tune_finished");
+    EXPECT_EQ(tune(d).status, 0);
+    return d;
+  }();
+  return dir;
+}
+
+// ratvision ARGS started in the background (its output to files); its pid.
+pid_t spawn(const std::string& args, const fs::path& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(RATVISION_EXE) + " " + args + " >/dev/null 2>" + err.string();
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int exitStatus(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -2;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(TuneCli, ADamagedLogIsOneInputErrorForResumeMergeTableAndReport) {
+  const std::vector<std::string> good = fileLinesOf(finishedTune() / "trials.jsonl");
+  ASSERT_EQ(good.size(), 7u);
+  const auto with = [&](size_t line, const std::function<void(Json&)>& edit) {
+    std::vector<std::string> l = good;
+    Json j = Json::parse(l[line]);
+    edit(j);
+    l[line] = j.dump();
+    std::string text;
+    for (const auto& x : l) text += x + "\n";
+    return text;
+  };
+  struct Case {
+    std::string name, log, names;  // names: what the error says after the log's path
+  };
+  const Case cases[] = {
+      {"deep", good[0] + "\n" + std::string(200'000, '[') + "\n", ":2: JSON nested deeper than 64 levels"},
+      {"metrics_array", with(1, [](Json& t) { t["metrics"] = {1, 2}; }), ":2: 'metrics' must be an object"},
+      {"params_string", with(2, [](Json& t) { t["params"] = "vt_shift_match=2"; }), ":3: 'params' must be an object"},
+      {"string_metric", with(1, [](Json& t) { t["metrics"]["auc"] = "0.9"; }), ":2: metrics 'auc' must be a number or null"},
+      {"params_other", with(1, [](Json& t) { t["params"]["vt_shift_match"] = t["params"]["vt_shift_match"] == 2 ? 5 : 2; }),
+       ":2: params are not grid point"},
+      {"params_keys", with(1, [](Json& t) { t["params"].erase("vt_shift_match"); }), ":2: params lack 'vt_shift_match'"},
+      {"outside", with(1, [](Json& t) { t["trial"] = 6; }), ":2: trial 6 is outside the sweep's grid of 6 points"},
+      {"numeric_mode", with(0, [](Json& s) { s["sweep"]["mode"] = 1; }), ":1: sweep field 'mode' must be"},
+      {"empty", "", ": empty"},
+      {"folder", "", ": is a directory"},
+  };
+  for (const Case& c : cases) {
+    const fs::path dir = fresh("tune_damaged_" + c.name);
+    fs::copy(finishedTune(), dir, fs::copy_options::recursive);
+    const fs::path log = dir / "trials.jsonl";
+    if (c.name == "folder") {
+      fs::remove(log);
+      fs::create_directories(log / "sub");
+    } else {
+      writeFile(fs::relative(log, tmpRoot()).string(), c.log);
+    }
+    const std::string before = c.name == "folder" ? "" : slurp(log);
+    const fs::path merged = fresh("tune_damaged_merged"), page = tmpRoot() / "damaged.html";
+    const std::pair<std::string, Result> runs[] = {
+        {"resume", tune(dir)},
+        {"merge", run("tune merge --quiet " + dir.string() + " --out " + merged.string())},
+        {"table", run("table " + dir.string())},
+        {"report", run("report " + dir.string() + " --out " + page.string())},
+    };
+    for (const auto& [command, r] : runs) {
+      EXPECT_EQ(r.status, 4) << c.name << " " << command << ": " << r.err;
+      EXPECT_EQ(lines(r.err), 1u) << c.name << " " << command << ": " << r.err;
+      EXPECT_NE(r.err.find("ratvision: error: " + log.string() + c.names), std::string::npos)
+          << c.name << " " << command << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(merged)) << c.name;
+    EXPECT_FALSE(fs::exists(page)) << c.name;
+    if (c.name != "folder") {
+      EXPECT_EQ(slurp(log), before) << c.name;  // resume left the log as it was
+    }
+  }
+}
+
+TEST(TuneCli, ASecondRunOnAFolderBeingWrittenExits5NamingTheFirst) {
+  // 51 trials one at a time: the first run is still writing when the second starts.
+  const fs::path space = writeFile("lock_space.json", R"({"template_x_size": {"min": 20, "max": 120, "step": 2}})");
+  const std::string args = "tune --quiet " + world() + " --jobs 1 --space " + space.string() + " --out ";
+  const fs::path dir = fresh("tune_locked");
+  const pid_t first = spawn(args + dir.string(), tmpRoot() / "first.err");
+  ASSERT_GT(first, 0);
+  bool ended = false;
+  int status = 0;
+  for (int i = 0; i < 30000 && !ended; ++i) {
+    if (fs::exists(dir / "trials.jsonl") && fileLinesOf(dir / "trials.jsonl").size() >= 2) break;
+    ended = waitpid(first, &status, WNOHANG) == first;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_FALSE(ended) << "the first run ended before the second started: " << slurp(tmpRoot() / "first.err");
+  const Result second = run(args + dir.string());
+  EXPECT_EQ(second.status, 5) << second.err;
+  EXPECT_EQ(lines(second.err), 1u) << second.err;
+  EXPECT_NE(second.err.find(dir.string() + ": another `ratvision tune` is writing this tune folder (pid " +
+                            std::to_string(first) + ": "),
+            std::string::npos)
+      << second.err;
+  // The lock goes with its process: after a kill the next run resumes, every trial once.
+  ASSERT_EQ(kill(first, SIGKILL), 0);
+  ASSERT_EQ(waitpid(first, &status, 0), first);
+  const Result third = run(args + dir.string());
+  ASSERT_EQ(third.status, 0) << third.err;
+  EXPECT_EQ(trialMetrics(dir).size(), 51u);
+  EXPECT_EQ(fileLinesOf(dir / "trials.jsonl").size(), 52u);  // no trial twice
+}
+
+TEST(TuneCli, OfTwoRunsOnOneNewFolderExactlyOneProceeds) {
+  for (int round = 0; round < 3; ++round) {
+    const fs::path dir = fresh("tune_race" + std::to_string(round));
+    const fs::path err_a = tmpRoot() / "race_a.err", err_b = tmpRoot() / "race_b.err";
+    const std::string args = "tune --quiet " + world() + " --space " + spaceFile().string() + " --out " + dir.string();
+    const pid_t a = spawn(args, err_a), b = spawn(args, err_b);
+    const int sa = exitStatus(a), sb = exitStatus(b);
+    EXPECT_TRUE((sa == 0 && sb == 5) || (sa == 5 && sb == 0)) << round << ": " << sa << " " << sb << "\n"
+                                                              << slurp(err_a) << slurp(err_b);
+    const std::string loser = sa == 0 ? slurp(err_b) : slurp(err_a);
+    EXPECT_EQ(lines(loser), 1u) << loser;
+    EXPECT_NE(loser.find(dir.string()), std::string::npos) << loser;
+    EXPECT_EQ(fileLinesOf(dir / "trials.jsonl").size(), 7u) << round;  // the sweep and 6 trials, each once
+    EXPECT_EQ(trialMetrics(dir).size(), 6u);
+    for (const auto& e : fs::directory_iterator(tmpRoot()))
+      EXPECT_EQ(e.path().filename().string().find(".ratvision-tmp-"), std::string::npos) << e.path();
+  }
+}
+
+TEST(TuneCli, ASeedIsAnUnsigned64BitIntegerAsWritten) {
+  for (const char* bad : {"-1", "18446744073709551616", "+5", "1e3", "0x10", " 7"}) {
+    const fs::path out = fresh("tune_seed");
+    const Result r = run("tune --quiet " + world() + " --space " + spaceFile().string() +
+                         " --strategy random --trials 2 --seed '" + bad + "' --out " + out.string());
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(std::string("'") + bad + "' is not an integer in [0, 18446744073709551615]"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  const fs::path out = fresh("tune_seed_max");
+  const Result r = run("tune --quiet " + world() + " --space " + spaceFile().string() +
+                       " --strategy random --trials 1 --seed 18446744073709551615 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(Json::parse(fileLinesOf(out / "trials.jsonl").at(0))["sweep"]["seed"].get<uint64_t>(), 18446744073709551615ull);
+}
+
+TEST(TuneCli, ASpaceIsBoundedBeforeItIsExpanded) {
+  struct Case {
+    std::string space, names;
+  };
+  const Case cases[] = {
+      {R"({"vt_match_threshold": {"min": 0.001, "max": 1, "log": true, "count": 1e12}})",
+       ": 'vt_match_threshold': 1000000000000 values, more than the limit of 1000000"},
+      {R"({"vt_match_threshold": {"min": 0, "max": 1, "step": 1e-7}})", ": 'vt_match_threshold': 100000"},
+      {R"({"vt_shift_match": {"min": 0, "max": 9999, "step": 1}, "vt_match_threshold": {"min": 0.001, "max": 1, "step": 0.001}})",
+       ": search space: 1000 vt_match_threshold x 10000 vt_shift_match: 10000000 trials, more than the limit of 1000000"},
+  };
+  for (const Case& c : cases) {
+    const fs::path space = writeFile("big_space.json", c.space), out = fresh("tune_big");
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = run("tune --quiet " + world() + " --space " + space.string() + " --out " + out.string());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(space.string() + c.names), std::string::npos) << r.err;
+    EXPECT_LT(seconds, 2.0) << c.space;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+
+TEST(TuneCli, MergeRefusesAMissingFolderOneGivenTwiceAndAMissingOrRepeatedShard) {
+  const auto& s = threeShards();
+  const fs::path copy = fresh("tune_shard1_copy"), link = tmpRoot() / "tune_shard1_link";
+  fs::copy(s[0], copy, fs::copy_options::recursive);
+  fs::remove(link);
+  fs::create_directory_symlink(s[0], link);
+  const std::string absent = (tmpRoot() / "no_such_tune").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {s[0].string() + " " + absent, absent + ": no such folder"},
+      {s[0].string() + " " + s[1].string() + " " + s[0].string() + "/", s[0].string() + "/: given twice (the same folder as " + s[0].string() + ")"},
+      {s[0].string() + " " + link.string() + " " + s[2].string(), link.string() + ": given twice (the same folder as " + s[0].string() + ")"},
+      {s[0].string() + " " + s[2].string(), "tune merge: shard 2/3 missing (2 of 3 given); merge every shard of the sweep"},
+      {s[0].string() + " " + copy.string() + " " + s[1].string() + " " + s[2].string(), copy.string() + ": shard 1/3 again (" + s[0].string() + " holds it too)"},
+      {s[0].string() + " " + finishedTune().string(), finishedTune().string() + ": shard 1/1, but " + s[0].string() + " is a shard of 3"},
+  };
+  for (const auto& [folders, names] : cases) {
+    const fs::path out = fresh("tune_merge_refused");
+    const Result r = run("tune merge --quiet " + folders + " --out " + out.string());
+    EXPECT_EQ(r.status, 4) << folders << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("ratvision: error: " + names), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // A shard's folder resumed as another shard would mix two slices.
+  const Result r = tune(s[0], "--shard 2/3");
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_NE(r.err.find((s[0] / "trials.jsonl").string() + ": holds shard 1/3 of the sweep, not 2/3"), std::string::npos) << r.err;
+  // All three: the whole sweep, recorded as 1/1.
+  const fs::path out = fresh("tune_merge_all");
+  ASSERT_EQ(run("tune merge --quiet " + s[0].string() + " " + s[1].string() + " " + s[2].string() + " --out " + out.string()).status, 0);
+  EXPECT_EQ(Json::parse(fileLinesOf(out / "trials.jsonl").at(0))["shard"], "1/1");
+}
+
+TEST(TuneCli, AFailedWriteLeavesNoTemporaryFile) {
+  // Files of at most 8 KB (ulimit -f in 512-byte blocks, SIGXFSZ ignored so
+  // that write fails with EFBIG): the ranking files fit, tune.png does not.
+  const fs::path dir = fresh("tune_full_disk");
+  fs::copy(finishedTune(), dir, fs::copy_options::recursive);
+  fs::remove(dir / "tune.png");
+  const Result r = run("tune --quiet " + world() + " --space " + spaceFile().string() + " --out " + dir.string(),
+                       "trap '' XFSZ; ulimit -f 16;");
+  EXPECT_EQ(r.status, 5) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find((dir / "tune.png").string() + ": write failed"), std::string::npos) << r.err;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find("tmp"), std::string::npos) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "tune.png"));
+  EXPECT_EQ(slurp(dir / "trials.jsonl"), slurp(finishedTune() / "trials.jsonl"));
 }
 
 }  // namespace

@@ -8,3 +8,4 @@ ratvision_add_test(eval_trajectory_test SOURCES trajectory_test.cpp DEPS ratvisi
 ratvision_add_test(eval_table_test SOURCES table_test.cpp DEPS ratvision::eval)
 ratvision_add_test(eval_tune_test SOURCES tune_test.cpp DEPS ratvision::eval)
 ratvision_add_test(eval_report_test SOURCES report_test.cpp DEPS ratvision::eval opencv_core)
+ratvision_add_test(eval_trial_log_fuzz_test SOURCES trial_log_fuzz_test.cpp DEPS ratvision::eval)

@@ -182,12 +182,18 @@ TEST(Report, BenchFolderHasEveryPngInlineOnceInTheDocumentedOrder) {
 fs::path tuneFolder(const std::string& name, size_t trials) {
   const fs::path dir = ratvision::testing::freshDir(name);
   writeFile(name + "/.ratvision-run", R"({"id":"9","command":"tune"})");
-  std::string log = R"({"sweep": {"descriptor": "intensity_profile", "metric": "auc", "mode": "retrieval", )"
-                    R"("strategy": "grid", "space": {"vt_match_threshold": [0.05, 0.1]}, "dataset": {"a": 1}}})"
+  // A grid of one value per trial (0.05, 0.1, 2.0, 3.0, ...), each trial its grid point.
+  const auto value = [](size_t t) { return t == 0 ? Json(0.05) : t == 1 ? Json(0.1) : Json(static_cast<double>(t)); };
+  Json values = Json::array();
+  for (size_t t = 0; t < std::max<size_t>(trials, 2); ++t) values.push_back(value(t));
+  std::string log = Json{{"sweep", {{"descriptor", "intensity_profile"}, {"metric", "auc"}, {"mode", "retrieval"},
+                                    {"strategy", "grid"}, {"space", {{"vt_match_threshold", values}}},
+                                    {"base_options", {{"vt_match_threshold", 0.1}}}, {"dataset", {{"a", 1}}}}}}
+                        .dump() +
                     "\n";
   std::string csv = "rank,trial,vt_match_threshold,auc\n";
   for (size_t t = 0; t < trials; ++t) {
-    log += R"({"trial": )" + std::to_string(t) + R"(, "params": {}, "metrics": {}, "seconds": 1})" + "\n";
+    log += Json{{"trial", t}, {"params", {{"vt_match_threshold", value(t)}}}, {"metrics", Json::object()}, {"seconds", 1}}.dump() + "\n";
     csv += std::to_string(t + 1) + "," + std::to_string(t) + ",0.05,0." + std::to_string(900 - t) + "\n";
   }
   writeFile(name + "/trials.jsonl", log);

@@ -545,10 +545,10 @@ TEST(Table, TuneFoldersWithoutAFinishedTrialAreRefusedNamingThem) {
       {folderWith("tune_no_log", R"({"id":"6","command":"tune"})", ""), "tune_no_log: no trials.jsonl"},
       {tuneFolder("tune_sweep_only", sweep, ""), "tune_sweep_only: no finished trial in trials.jsonl"},
       {tuneFolder("tune_cut", sweep, R"({"trial":0,"params":{})"), "tune_cut: no finished trial in trials.jsonl"},
-      {tuneFolder("tune_no_space", no_space, trialsOf("retrieval")), "tune_no_space/trials.jsonl: the sweep has no \"space\" object"},
-      {tuneFolder("tune_bad_line", sweep, "{\"trial\": \"x\"}\n"), "tune_bad_line/trials.jsonl:2: not a trial line"},
-      {logFolder("tune_empty", ""), "tune_empty/trials.jsonl: no sweep"},
-      {logFolder("tune_half_sweep", sweep_line.substr(0, 20)), "tune_half_sweep/trials.jsonl: no sweep"},
+      {tuneFolder("tune_no_space", no_space, trialsOf("retrieval")), "tune_no_space/trials.jsonl:1: missing sweep field 'space'"},
+      {tuneFolder("tune_bad_line", sweep, "{\"trial\": \"x\"}\n"), "tune_bad_line/trials.jsonl:2: 'trial' must be an unsigned integer"},
+      {logFolder("tune_empty", ""), "tune_empty/trials.jsonl: empty"},
+      {logFolder("tune_half_sweep", sweep_line.substr(0, 20)), "tune_half_sweep/trials.jsonl:1: the sweep line is cut short"},
   };
   for (const Case& c : cases) {
     const std::string message = errorOf([&] { readRunFolder(c.folder); }, ErrorKind::kInput);
