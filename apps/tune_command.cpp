@@ -100,6 +100,28 @@ std::vector<Json> ranked(std::vector<Json> trials, const std::string& metric) {
 // file stays (removing it would race with the next run's open).
 constexpr const char* kTuneLock = ".ratvision-lock";
 
+// The run named in a lock file, as one line.
+std::string holderOf(int fd) {
+  std::string holder(256, '\0');
+  const ssize_t n = ::pread(fd, holder.data(), holder.size(), 0);
+  holder.resize(n > 0 ? static_cast<size_t>(n) : 0);
+  while (!holder.empty() && holder.back() == '\n') holder.pop_back();
+  return holder.empty() ? std::string("it has not written its name yet") : abbreviate(holder, 160);
+}
+
+// The run writing tune folder `dir` now, or "" when none is (the lock file
+// is only opened, never made: `dir` is an input here).
+std::string writerOf(const fs::path& dir) {
+  const int fd = ::open((dir / kTuneLock).c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return "";
+  struct stat st {};
+  std::string writer;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK)
+    writer = holderOf(fd);
+  ::close(fd);
+  return writer;
+}
+
 class TuneLock {
  public:
   // Takes the lock of `dir` (the file made when absent) and records this
@@ -113,12 +135,7 @@ class TuneLock {
     if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) fail(path.string() + ": the lock file is not a regular file");
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       if (errno != EWOULDBLOCK) fail(path.string() + ": cannot lock: " + std::strerror(errno));
-      std::string holder(256, '\0');
-      const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
-      holder.resize(n > 0 ? static_cast<size_t>(n) : 0);
-      while (!holder.empty() && holder.back() == '\n') holder.pop_back();
-      fail(shown + ": another `ratvision tune` is writing this tune folder (" +
-           (holder.empty() ? std::string("it has not written its name yet") : abbreviate(holder, 160)) +
+      fail(shown + ": another `ratvision tune` is writing this tune folder (" + holderOf(fd_) +
            "); wait for it to end or give another --out");
     }
     if (probing) return;
@@ -229,6 +246,9 @@ int runTuneMerge(const TuneArgs& a) {
       throwInput(f + ": given twice (the same folder as " + it->second + ")");
     const fs::path log_path = fs::path(f) / "trials.jsonl";
     if (runFolderCommand(f) != "tune" || !fs::exists(log_path)) throwInput(f + ": not a tune folder (no trials.jsonl)");
+    // A shard still being written would be merged in part.
+    if (const std::string writer = writerOf(f); !writer.empty())
+      throwInput(f + ": a `ratvision tune` run is still writing it (" + writer + "); merge once every shard has finished");
     const eval::TrialLog log = eval::readTrialLog(log_path);
     if (merged.sweep.is_null()) {
       merged.sweep = log.sweep;

@@ -394,6 +394,15 @@ TEST(TuneCli, ASecondRunOnAFolderBeingWrittenExits5NamingTheFirst) {
                             std::to_string(first) + ": "),
             std::string::npos)
       << second.err;
+  // Nor is it merged while it is written: its ranking would be of a part.
+  const fs::path merged = fresh("tune_locked_merged");
+  const Result m = run("tune merge --quiet " + dir.string() + " --out " + merged.string());
+  EXPECT_EQ(m.status, 4) << m.err;
+  EXPECT_EQ(lines(m.err), 1u) << m.err;
+  EXPECT_NE(m.err.find(dir.string() + ": a `ratvision tune` run is still writing it (pid " + std::to_string(first) + ": "),
+            std::string::npos)
+      << m.err;
+  EXPECT_FALSE(fs::exists(merged));
   // The lock goes with its process: after a kill the next run resumes, every trial once.
   ASSERT_EQ(kill(first, SIGKILL), 0);
   ASSERT_EQ(waitpid(first, &status, 0), first);
