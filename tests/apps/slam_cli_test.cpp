@@ -336,4 +336,18 @@ TEST(SlamCli, AReplayWithoutGroundTruthShowsItsMapScoresAsMissing) {
   EXPECT_EQ(rows, 2u) << r.out;
 }
 
+TEST(SlamCli, ADefaultDescriptorThatCannotRunIsListedAsSkippedAsBenchDoes) {
+  // 64x48 frames are too small for ORB's default features: bench says so,
+  // and slam says it the same way, in its table and in results.json.
+  const fs::path world = config("tiny_world_64x48.json", R"({"width": 64, "height": 48})");
+  const fs::path out = fresh("slam_orb_skipped");
+  const Result r = run("slam --quiet --backend cuf --synth-config " + world.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "orb                      skipped: orb: 64x48 images are too small")) << r.out;
+  const Json results = Json::parse(slurp(out / "results.json"));
+  ASSERT_EQ(results.at("skipped").size(), 1u) << results.at("skipped").dump();
+  EXPECT_EQ(results["skipped"][0]["descriptor"], "orb");
+  EXPECT_TRUE(has(results["skipped"][0]["skipped"].get<std::string>(), "too small"));
+}
+
 }  // namespace
