@@ -114,6 +114,17 @@ std::vector<ReplayRow> replayRows(const std::vector<matching::LearningEvent>& ev
   return rows;
 }
 
+slam::FrameInput frameInputOf(const ReplayRow& row, double dt, int64_t& largest) {
+  slam::FrameInput in;
+  in.frame = row.frame;
+  in.template_id = row.template_id;
+  in.new_template = row.template_id != matching::kBlankTemplate && static_cast<int64_t>(row.template_id) > largest;
+  if (in.new_template) largest = row.template_id;
+  in.odo = row.odo;
+  in.dt = dt;
+  return in;
+}
+
 SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backend_name,
                    const SlamSettings& settings, double dt, size_t min_gap, const std::string& replay_file) {
   SlamRun run;
@@ -127,13 +138,7 @@ SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backe
   double backend_ms = 0.0, map_ms = 0.0;
   run.frames.reserve(input.size());
   for (const ReplayRow& row : input) {
-    slam::FrameInput in;
-    in.frame = row.frame;
-    in.template_id = row.template_id;
-    in.new_template = row.template_id != matching::kBlankTemplate && static_cast<int64_t>(row.template_id) > largest;
-    if (in.new_template) largest = row.template_id;
-    in.odo = row.odo;
-    in.dt = dt;
+    const slam::FrameInput in = frameInputOf(row, dt, largest);
     FrameRecord rec;
     rec.frame = row.frame;
     rec.template_id = row.template_id;

@@ -105,6 +105,11 @@ struct SlamRun {
 /// replay the rows were read from (frame f on line f + 2, as readReplayCsv
 /// requires): an error of the back end or the map at a frame is rethrown
 /// (same kind) as "FILE:LINE: frame F: ...".
+/// The back end's input for one replay row at time step `dt`. A template
+/// id above `largest` (the largest seen so far, -1 at the start; updated)
+/// is a new template.
+slam::FrameInput frameInputOf(const ReplayRow& row, double dt, int64_t& largest);
+
 SlamRun runBackend(const std::vector<ReplayRow>& input, const std::string& backend,
                    const SlamSettings& settings, double dt, size_t min_gap, const std::string& replay_file = "");
 

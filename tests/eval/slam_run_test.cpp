@@ -227,13 +227,7 @@ TEST(Replay, TheSyntheticWorldsMapsAreBitForBitThePlainRelaxation) {
     int64_t largest = -1;
     size_t links_back = 0;
     for (const ReplayRow& row : rows) {
-      slam::FrameInput in;
-      in.frame = row.frame;
-      in.template_id = row.template_id;
-      in.new_template = row.template_id != matching::kBlankTemplate && static_cast<int64_t>(row.template_id) > largest;
-      if (in.new_template) largest = row.template_id;
-      in.odo = row.odo;
-      in.dt = dt;
+      const slam::FrameInput in = frameInputOf(row, dt, largest);
       backend->step(in);
       const slam::MapStep a = fast.step(in, *backend), b = plain.step(in, *backend);
       slam::testing::plainRelax(plain, settings.experience_map.exp_loops);
