@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <thread>
 
 #include "apps/commands.h"
@@ -11,6 +12,7 @@
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/output_folder.h"
+#include "common/parallel.h"
 #include "eval/run_folder.h"
 #include "eval/slam_run.h"
 #include "odometry/odometry_sources.h"
@@ -36,7 +38,7 @@ void addSlamCommand(CLI::App& app, SlamArgs& a) {
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "exact"}));
-  c->add_option("--threads", a.threads, "Learning tasks run in parallel (0 = one per core)")
+  c->add_option("--threads", a.threads, "Learning and back-end runs in parallel (0 = one per core); results do not depend on it")
       ->capture_default_str()
       ->check(integerIn(0, 256));
   c->add_option("--out", a.out, "Run folder (default runs/<date-time>)");
@@ -73,6 +75,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "slam", inputs)
                                    : OutputFolder(a.out, a.force, "slam", inputs);
   const double dt = 1.0 / settings.odometry.camera_hz;
+  const size_t threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<eval::SlamRun> runs;
   Json dataset;
@@ -91,13 +94,14 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
       poses = std::move(g.poses);
       dataset["ground_truth"] = g.description;
     }
-    for (const auto& backend : backends) {
-      eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap, a.replay);
+    runs.resize(backends.size());
+    parallelFor(backends.size(), threads, [&](size_t b) {
+      eval::SlamRun run = eval::runBackend(rows, backends[b], settings, dt, a.data.min_gap, a.replay);
       run.label = "replay";
       run.map = eval::evaluateMap(run, gt, a.data.min_gap, poses ? &*poses : nullptr);
       run.map.scored = scored;
-      runs.push_back(std::move(run));
-    }
+      runs[b] = std::move(run);
+    });
   } else {
     LoadedData data = loadData(a.data, so, a.quiet, "slam");
     dataset = data.dataset;
@@ -116,7 +120,7 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
     const eval::Posing posing = posingOf(data, a.data.min_gap);
     eval::BenchmarkOptions options;
     options.store_path = matching::parseStorePath(a.store);
-    options.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+    options.threads = threads;
     options.retrieval = false;
     options.skip_bad_frames = a.data.skip_bad_frames;
     if (vo) options.frame_observer = [&](size_t f, const cv::Mat& image) { odo[f] = vo->step(image); };
@@ -124,22 +128,32 @@ int runSlam(const SlamArgs& a, const std::string& command_line) {
         specs, posing, options, [&](const std::string& s, size_t d, size_t n) { progress.update(s, d, n); });
     bad_frames = front.bad_frames;
     if (noisy) odo = odometry::addNoise(odo, settings.odometry_noise);
+    // One back-end run per (descriptor, back end), in that order.
+    std::vector<const eval::DescriptorResult*> fronts;
+    std::vector<std::vector<eval::ReplayRow>> rows;
     for (const auto& r : front.runs) {
       if (!r.skipped.empty()) {
         skipped.push_back({r.spec.label, r.skipped});
         continue;
       }
-      const std::vector<eval::ReplayRow> rows = eval::replayRows(r.events, odo);
-      for (const auto& backend : backends) {
-        progress.update(r.spec.label + ": " + backend, 0, 1);
-        eval::SlamRun run = eval::runBackend(rows, backend, settings, dt, a.data.min_gap);
-        run.label = r.spec.label;
-        run.preset = r.spec.preset;
-        run.front_end = r.learning;
-        run.map = eval::evaluateMap(run, data.gt, a.data.min_gap, poses ? &*poses : nullptr);
-        runs.push_back(std::move(run));
-      }
+      fronts.push_back(&r);
+      rows.push_back(eval::replayRows(r.events, odo));
     }
+    runs.resize(fronts.size() * backends.size());
+    std::mutex progress_mutex;
+    size_t done = 0;
+    parallelFor(runs.size(), threads, [&](size_t k) {
+      const eval::DescriptorResult& r = *fronts[k / backends.size()];
+      eval::SlamRun run = eval::runBackend(rows[k / backends.size()], backends[k % backends.size()], settings, dt,
+                                           a.data.min_gap);
+      run.label = r.spec.label;
+      run.preset = r.spec.preset;
+      run.front_end = r.learning;
+      run.map = eval::evaluateMap(run, data.gt, a.data.min_gap, poses ? &*poses : nullptr);
+      runs[k] = std::move(run);
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.update("back ends", ++done, runs.size());
+    });
   }
   progress.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <future>
 #include <mutex>
 #include <thread>
 #include <chrono>
@@ -12,6 +11,7 @@
 #include <optional>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "descriptors/descriptor.h"
 #include "matching/local_view.h"
 
@@ -253,38 +253,30 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     std::lock_guard<std::mutex> lock(done_mutex);
     options.run_done(i, result.runs[i]);
   };
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t k = next++; k < tasks.size(); k = next++) {
-      const size_t i = tasks[k].run;
-      DescribeGroup& g = *groups[runs[i].group];
-      if (tasks[k].retrieval) {
-        runRetrieval(runs[i], g.values, result.runs[i], posing, options, locked_progress);
-        // Runs that differ from this one only in the threshold have its
-        // matches, scored at their own threshold.
-        for (size_t m = 0; m < runs.size(); ++m) {
-          if (m == i || runs[m].retrieval_from != i || !result.runs[m].skipped.empty()) continue;
-          DescriptorResult& out = result.runs[m];
-          out.matches = result.runs[i].matches;
-          out.distances = result.runs[i].distances;
-          out.timings.retrieval_ms_per_query = result.runs[i].timings.retrieval_ms_per_query;
-          out.retrieval =
-              evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold(), options.top_k);
-          partDone(m);
-        }
-      } else {
-        runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap,
-                    reference_frames, locked_progress);
+  parallelFor(tasks.size(), options.threads, [&](size_t k) {
+    const size_t i = tasks[k].run;
+    DescribeGroup& g = *groups[runs[i].group];
+    if (tasks[k].retrieval) {
+      runRetrieval(runs[i], g.values, result.runs[i], posing, options, locked_progress);
+      // Runs that differ from this one only in the threshold have its
+      // matches, scored at their own threshold.
+      for (size_t m = 0; m < runs.size(); ++m) {
+        if (m == i || runs[m].retrieval_from != i || !result.runs[m].skipped.empty()) continue;
+        DescriptorResult& out = result.runs[m];
+        out.matches = result.runs[i].matches;
+        out.distances = result.runs[i].distances;
+        out.timings.retrieval_ms_per_query = result.runs[i].timings.retrieval_ms_per_query;
+        out.retrieval =
+            evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold(), options.top_k);
+        partDone(m);
       }
-      partDone(i);
-      if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done
+    } else {
+      runLearning(runs[i], g.values, result.runs[i], options, learning_gt, posing.min_gap,
+                  reference_frames, locked_progress);
     }
-  };
-  const size_t n_threads = std::max<size_t>(1, std::min(options.threads, tasks.size()));
-  std::vector<std::future<void>> workers;
-  for (size_t t = 1; t < n_threads; ++t) workers.push_back(std::async(std::launch::async, worker));
-  worker();
-  for (auto& w : workers) w.get();  // rethrows a worker's error
+    partDone(i);
+    if (--g.tasks_left == 0) Values().swap(g.values);  // free the descriptors once the group is done
+  });
   if (progress) progress("done", 1, 1);
   return result;
 }

@@ -8,16 +8,6 @@
 
 namespace ratvision::odometry {
 
-double wrapAngle(double angle) {
-  // OpenRatSLAM's clip_rad_180 (utils.h); a guard for angles far from zero,
-  // where the loops would take long, and for non-finite ones, which never end.
-  if (!std::isfinite(angle)) return angle;
-  if (std::abs(angle) > 64 * std::numbers::pi) angle = std::remainder(angle, 2 * std::numbers::pi);
-  while (angle > std::numbers::pi) angle -= 2.0 * std::numbers::pi;
-  while (angle <= -std::numbers::pi) angle += 2.0 * std::numbers::pi;
-  return angle;
-}
-
 std::vector<Pose2> integrate(const std::vector<OdometryStep>& steps,
                              double dt,
                              const Pose2& start) {

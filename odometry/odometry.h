@@ -3,7 +3,9 @@
 // Odometry: the motion between consecutive frames, the second input of
 // RatSLAM's back end (the first is the recognised template).
 
+#include <cmath>
 #include <cstddef>
+#include <numbers>
 #include <vector>
 
 #include "common/types.h"
@@ -20,7 +22,17 @@ struct OdometryStep {
 
 /// An angle in (-pi, pi], by OpenRatSLAM's clip_rad_180 (whole turns added
 /// or taken away one at a time, so nearby angles come back bit for bit).
-double wrapAngle(double angle);
+/// Inline: the experience map's relaxation calls it twice per link.
+inline double wrapAngle(double angle) {
+  if (angle > -std::numbers::pi && angle <= std::numbers::pi) return angle;
+  // A guard for angles far from zero, where the loops would take long, and
+  // for non-finite ones, which never end.
+  if (!std::isfinite(angle)) return angle;
+  if (std::abs(angle) > 64 * std::numbers::pi) angle = std::remainder(angle, 2 * std::numbers::pi);
+  while (angle > std::numbers::pi) angle -= 2.0 * std::numbers::pi;
+  while (angle <= -std::numbers::pi) angle += 2.0 * std::numbers::pi;
+  return angle;
+}
 
 /// Dead reckoning: poses[0] = start and, for i >= 1, the order of
 /// OpenRatSLAM's ExperienceMap::on_odo: theta_i = wrap(theta_{i-1} +

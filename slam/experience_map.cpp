@@ -56,6 +56,7 @@ void ExperienceMap::create(const FrameInput& in, const Pose2& backend_pose) {
                number(e.map.x) + ", " + number(e.map.y) + ")");
   }
   experiences_.push_back(e);
+  moves_.push_back(0);
   from_dirty_.resize((experiences_.size() + 63) / 64, 0);
   if (by_template_.size() <= in.template_id) by_template_.resize(size_t{in.template_id} + 1);
   by_template_[in.template_id].push_back(e.id);
@@ -82,7 +83,7 @@ bool ExperienceMap::link(uint32_t from, uint32_t to, uint32_t frame, bool loop_c
   links_.push_back(k);
   experiences_[from].links_from.push_back(id);
   experiences_[to].links_to.push_back(id);
-  link_dirty_.push_back(1);
+  seen_.push_back({~uint64_t{0}, ~uint64_t{0}});  // never evaluated: dirty
   from_dirty_[from / 64] |= uint64_t{1} << (from % 64);
   return true;
 }
@@ -153,12 +154,11 @@ MapStep ExperienceMap::step(const FrameInput& in, const Backend& backend) {
   return out;
 }
 
-void ExperienceMap::touch(uint32_t e) {
+void ExperienceMap::moved(uint32_t e) {
+  ++moves_[e];
   const Experience& x = experiences_[e];
-  for (uint32_t l : x.links_from) link_dirty_[l] = 1;
   if (!x.links_from.empty()) from_dirty_[e / 64] |= uint64_t{1} << (e % 64);
   for (uint32_t l : x.links_to) {
-    link_dirty_[l] = 1;
     const uint32_t f = links_[l].from;
     from_dirty_[f / 64] |= uint64_t{1} << (f % 64);
   }
@@ -194,10 +194,11 @@ bool sameBits(const Pose2& a, const Pose2& b) {
 // (x, y, theta) bits and its own constants, so a link whose last
 // evaluation left both ends unchanged, and whose ends have not changed
 // since, would change nothing again. Every link starts dirty; an
-// evaluation that changes an end's bits dirties every link at that end
-// (itself included). A dirtied link later in the order is evaluated in this
-// pass, one earlier in the next, as the plain loop would; a pass with no
-// dirty link ends the passes, as the rest would change nothing.
+// evaluation that changes an end's bits counts a move of that end, which
+// dirties every link at it (itself included, as its view of the counts is
+// taken before the move). A dirtied link later in the order is evaluated
+// in this pass, one earlier in the next, as the plain loop would; a pass
+// with no dirty link ends the passes, as the rest would change nothing.
 void ExperienceMap::relax(int passes) {
   const double c = options_.exp_correction;
   for (int pass = 0; pass < passes; ++pass) {
@@ -208,10 +209,11 @@ void ExperienceMap::relax(int passes) {
       from_dirty_[f / 64] &= ~(uint64_t{1} << (f % 64));
       Experience& from = experiences_[f];
       for (uint32_t l : from.links_from) {
-        if (!link_dirty_[l]) continue;
-        link_dirty_[l] = 0;
-        ++link_evaluations_;
         const Link& k = links_[l];
+        std::array<uint64_t, 2>& seen = seen_[l];
+        if (seen[0] == moves_[f] && seen[1] == moves_[k.to]) continue;
+        seen = {moves_[f], moves_[k.to]};
+        ++link_evaluations_;
         Experience& to = experiences_[k.to];
         const Pose2 from_was = from.map, to_was = to.map;
         const double lx = from.map.x + k.d * std::cos(from.map.theta + k.heading);
@@ -223,8 +225,8 @@ void ExperienceMap::relax(int passes) {
         const double df = angleDelta(from.map.theta + k.facing, to.map.theta);
         from.map.theta = wrapAngle(from.map.theta + df * c);
         to.map.theta = wrapAngle(to.map.theta - df * c);
-        if (!sameBits(from.map, from_was)) touch(f);
-        if (!sameBits(to.map, to_was)) touch(k.to);
+        if (!sameBits(from.map, from_was)) moved(f);
+        if (!sameBits(to.map, to_was)) moved(k.to);
       }
     }
   }

@@ -7,6 +7,7 @@
 // here on any back end's pose and distance); the map itself follows its
 // experience_map.cpp.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -97,8 +98,9 @@ class ExperienceMap {
   void create(const FrameInput& in, const Pose2& backend_pose);
   bool link(uint32_t from, uint32_t to, uint32_t frame, bool loop_closure);
   void setCurrent(uint32_t id);
-  // A change of e's position or heading dirties every link at e.
-  void touch(uint32_t e);
+  // A change of e's position or heading: e moved once more, and every
+  // experience with a link at e is marked for the next visit.
+  void moved(uint32_t e);
   int64_t nextDirty(size_t from) const;  // the first experience >= from with a dirty link from it, or -1
 
   ExperienceMapOptions options_;
@@ -110,10 +112,13 @@ class ExperienceMap {
   int64_t previous_template_ = -1;
   // Odometry integrated since the current experience (OpenRatSLAM's accum_delta_*).
   double accum_x_ = 0.0, accum_y_ = 0.0, accum_facing_ = 0.0, accum_time_s_ = 0.0;
-  // The dirty set of relax(): a flag per link id, and a bit per experience
-  // id that some link from it may be dirty (the passes' order is
-  // experience by experience, so the bits are scanned word by word).
-  std::vector<uint8_t> link_dirty_;
+  // The dirty set of relax(): how often relaxation has changed each
+  // experience, each link's view of its two ends' counts at its last
+  // evaluation (a link is dirty when either differs), and a bit per
+  // experience id that some link from it may be dirty (the passes' order
+  // is experience by experience, so the bits are scanned word by word).
+  std::vector<uint64_t> moves_;
+  std::vector<std::array<uint64_t, 2>> seen_;
   std::vector<uint64_t> from_dirty_;
   uint64_t link_evaluations_ = 0;
 

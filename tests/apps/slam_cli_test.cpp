@@ -44,10 +44,10 @@ const fs::path& intensityConfig() {
 }
 
 // One slam run on the small world with the intensity profile, both back ends.
-fs::path slamRun(const std::string& name) {
+fs::path slamRun(const std::string& name, const std::string& more = "") {
   const fs::path out = fresh(name);
   const Result r = run("slam --quiet --synth-config " + smallWorldConfig().string() + " --config " +
-                       intensityConfig().string() + " --out " + out.string());
+                       intensityConfig().string() + " --out " + out.string() + more);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "");  // --quiet: the table on stdout only
   return out;
@@ -60,7 +60,8 @@ Json withoutTimings(Json j) {
 }
 
 TEST(SlamCli, WritesOneFolderPerDescriptorAndBackEndAndTheSameBytesTwice) {
-  const fs::path a = slamRun("slam_a"), b = slamRun("slam_b");
+  // The two back ends run side by side on two threads, one after the other on one.
+  const fs::path a = slamRun("slam_a", " --threads 2"), b = slamRun("slam_b", " --threads 1");
   const Json ja = Json::parse(slurp(a / "results.json"));
   ASSERT_EQ(ja["runs"].size(), 2u);
   for (const auto& run : ja["runs"]) {
