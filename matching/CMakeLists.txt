@@ -1,5 +1,5 @@
 ratvision_add_module(matching
-  SOURCES store.cpp template_store.cpp local_view.cpp sad_kernels.cpp sad_avx2.cpp sad_avx512.cpp
+  SOURCES store.cpp template_store.cpp local_view.cpp sequence.cpp sad_kernels.cpp sad_avx2.cpp sad_avx512.cpp
           feature_store.cpp feature_matching.cpp flann_lsh.cpp
   PUBLIC_DEPS ratvision::descriptors
   PRIVATE_DEPS opencv_features2d opencv_calib3d opencv_flann)

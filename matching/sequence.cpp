@@ -1,0 +1,307 @@
+#include "matching/sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "common/error.h"
+#include "common/options.h"
+
+namespace ratvision::matching {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool isOpenSeqSlam2(const std::string& method) { return method == "traj" || method == "cone" || method == "hybrid"; }
+
+// MATLAB's colon a:step:b for a step > 0: a + i*step while within b (to a
+// relative tolerance, as MATLAB's colon allows for rounding).
+std::vector<double> colon(double a, double step, double b) {
+  std::vector<double> out;
+  const auto n = static_cast<long>(std::floor((b - a) / step + 1e-10));
+  for (long i = 0; i <= n; ++i) out.push_back(a + static_cast<double>(i) * step);
+  return out;
+}
+
+}  // namespace
+
+void SequenceOptions::check(const std::string& where) const {
+  if (method != "openseqslam" && !isOpenSeqSlam2(method)) {
+    throwConfig(where + ": key 'method' = \"" + method + "\" is not one of openseqslam, traj, cone, hybrid");
+  }
+  checkRange(where, "ds", ds, 2, 10000);
+  if (method == "openseqslam" && ds % 2 != 0) {
+    throwConfig(where + ": key 'ds' = " + std::to_string(ds) +
+                " must be even for method openseqslam (OpenSeqSLAM rounds an odd ds up)");
+  }
+  checkRange(where, "vmin", vmin, 1e-3, 100.0);
+  checkRange(where, "vmax", vmax, 1e-3, 100.0);
+  if (vmin > vmax) {
+    throwConfig(where + ": key 'vmin' = " + detail::shortDump(Json(vmin)) + " is above 'vmax' = " +
+                detail::shortDump(Json(vmax)));
+  }
+  checkRange(where, "v_step", v_step, 1e-3, 100.0);
+  checkRange(where, "contrast_window", contrast_window, 0, 1000000);
+  checkRange(where, "uniqueness_window", uniqueness_window, 0, 1000000);
+  for (const auto& [key, value] : {std::pair{"contrast_window", contrast_window},
+                                   std::pair{"uniqueness_window", uniqueness_window}}) {
+    if (value % 2 != 0) {
+      throwConfig(where + ": key '" + key + "' = " + std::to_string(value) +
+                  " must be even (both references take +-window/2 references)");
+    }
+  }
+}
+
+size_t SequencePosing::rowsOf(size_t j) const {
+  if (!one_sequence) return refs;
+  return j > min_gap ? j - min_gap : 0;
+}
+
+SequenceShape sequenceShape(const SequenceOptions& o, bool one_sequence) {
+  SequenceShape shape;
+  if (o.method == "openseqslam") {
+    // doFindMatches.m: columns n_start .. n_start + ds around the query
+    // (centred; online the query is the last), moves vmin*ds : vmax*ds,
+    // reference offsets floor(k * move / ds) from the start, which is the
+    // match's reference - ds/2 (the match is start + ds/2).
+    const int a = one_sequence ? o.ds : o.ds / 2;
+    for (int k = 0; k <= o.ds; ++k) shape.columns.push_back(k - a);
+    for (double move : colon(o.vmin * o.ds, 1.0, o.vmax * o.ds)) {
+      SequenceTrajectory t;
+      t.v = move / o.ds;
+      for (int k = 0; k <= o.ds; ++k) t.rows.push_back(static_cast<int>(std::floor(k * t.v)) - a);
+      shape.trajectories.push_back(std::move(t));
+    }
+    return shape;
+  }
+  // SeqSLAMInstance.m trajectoryOffsets: ds columns q = (0..ds-1) - floor(ds/2)
+  // (online: ending at the query), the distinct velocities those of the
+  // first column's integer offsets round(q1*vmin) .. round(q1*vmax), and
+  // for traj the steps vmin : v_step : vmax snapped to the closest of them.
+  const int a = one_sequence ? o.ds - 1 : o.ds / 2;
+  for (int k = 0; k < o.ds; ++k) shape.columns.push_back(k - a);
+  const double q1 = -a;
+  std::vector<double> unique_vs;
+  for (long start = std::lround(q1 * o.vmin); start >= std::lround(q1 * o.vmax); --start)
+    unique_vs.push_back(-(static_cast<double>(start) / a));
+  std::vector<double> vs = unique_vs;
+  if (o.method == "traj") {
+    vs.clear();
+    for (double v : colon(o.vmin, o.v_step, o.vmax)) {
+      size_t best = 0;
+      for (size_t i = 1; i < unique_vs.size(); ++i)
+        if (std::abs(unique_vs[i] - v) < std::abs(unique_vs[best] - v)) best = i;
+      vs.push_back(unique_vs[best]);
+    }
+    std::sort(vs.begin(), vs.end());
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+  }
+  for (double v : vs) {
+    SequenceTrajectory t;
+    t.v = v;
+    for (int q : shape.columns) t.rows.push_back(static_cast<int>(std::round(q * v)));
+    shape.trajectories.push_back(std::move(t));
+  }
+  return shape;
+}
+
+SequenceMatcher::SequenceMatcher(const SequenceOptions& options, const SequencePosing& posing, size_t k)
+    : options_(options), posing_(posing), k_(k), shape_(sequenceShape(options, posing.one_sequence)) {
+  options_.check("sequence");
+  if (posing_.one_sequence && posing_.refs != posing_.queries) {
+    throwInput("sequence: one sequence needs as many references as queries (" + std::to_string(posing_.refs) +
+               " and " + std::to_string(posing_.queries) + ")");
+  }
+  span_ = static_cast<size_t>(shape_.columns.back() - shape_.columns.front() + 1);
+  if (span_ > posing_.queries) {
+    throwConfig("sequence: key 'ds' = " + std::to_string(options_.ds) + " needs at least " +
+                std::to_string(span_) + " queries; the data has " + std::to_string(posing_.queries));
+  }
+  for (const auto& [key, value] : {std::pair{"contrast_window", options_.contrast_window},
+                                   std::pair{"uniqueness_window", options_.uniqueness_window}}) {
+    if (static_cast<size_t>(value) > posing_.refs) {
+      throwConfig(std::string("sequence: key '") + key + "' = " + std::to_string(value) +
+                  " is larger than the data's " + std::to_string(posing_.refs) + " references");
+    }
+  }
+  for (const SequenceTrajectory& t : shape_.trajectories)
+    for (int r : t.rows) pad_ = std::max(pad_, std::abs(r));
+  ++pad_;
+  stride_ = posing_.refs + 2 * static_cast<size_t>(pad_);
+  ring_.assign(span_ * stride_, kInf);
+  best_raw_ring_.assign(span_, -1);
+  raw_.resize(posing_.queries);
+  out_.resize(posing_.queries);
+  for (size_t q = 0; q < posing_.queries; ++q) {
+    out_[q].matches.query = static_cast<uint32_t>(q);
+    out_[q].matches.ref_end = static_cast<uint32_t>(posing_.rowsOf(q));
+  }
+}
+
+const double* SequenceMatcher::column(size_t j) const { return ring_.data() + (j % span_) * stride_ + pad_; }
+
+void SequenceMatcher::addColumn(const std::vector<double>& d) {
+  const size_t j = next_column_;
+  if (j >= posing_.queries) throwInput("sequence: more than the " + std::to_string(posing_.queries) + " query columns");
+  const size_t n = posing_.rowsOf(j);
+  if (d.size() != n) {
+    throwInput("sequence: query column " + std::to_string(j) + " has " + std::to_string(d.size()) +
+               " distances, not " + std::to_string(n));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(d[i])) {
+      throwInput("sequence: query column " + std::to_string(j) + ", reference " + std::to_string(i) +
+                 ": distance is not finite");
+    }
+  }
+  // doContrastEnhancement.m: each cell against the mean and standard
+  // deviation (n - 1) of the references within +-R/2 in its column.
+  double* e = ring_.data() + (j % span_) * stride_ + pad_;
+  std::fill(e - pad_, e - pad_ + stride_, kInf);
+  const auto h = static_cast<size_t>(options_.contrast_window / 2);
+  for (size_t i = 0; i < n; ++i) {
+    if (h == 0) {
+      e[i] = d[i];
+    } else {
+      const size_t a = i > h ? i - h : 0, b = std::min(n - 1, i + h);
+      const double cnt = static_cast<double>(b - a + 1);
+      double sum = 0.0;
+      for (size_t t = a; t <= b; ++t) sum += d[t];
+      const double mean = sum / cnt;
+      double ss = 0.0;
+      for (size_t t = a; t <= b; ++t) ss += (d[t] - mean) * (d[t] - mean);
+      const double sd = b > a ? std::sqrt(ss / (cnt - 1.0)) : 0.0;
+      e[i] = sd > 0.0 ? (d[i] - mean) / sd : 0.0;  // a flat window has no contrast
+    }
+    if (!any_ || e[i] < min_) min_ = e[i];
+    any_ = true;
+  }
+  int64_t best = -1;
+  for (size_t i = 0; i < n; ++i)
+    if (best < 0 || d[i] < d[static_cast<size_t>(best)]) best = static_cast<int64_t>(i);
+  best_raw_ring_[j % span_] = best;
+  ++next_column_;
+  const int last = shape_.columns.back();
+  if (static_cast<int64_t>(j) - last + shape_.columns.front() >= 0) search(j - static_cast<size_t>(last));
+}
+
+void SequenceMatcher::search(size_t q) {
+  const size_t n = posing_.rowsOf(q);
+  Raw& raw = raw_[q];
+  raw.shift_min = min_;
+  if (n == 0) return;
+  const std::string& method = options_.method;
+  const std::vector<int>& cols = shape_.columns;
+  const size_t num_v = shape_.trajectories.size();
+  const auto columnOf = [&](size_t k) { return static_cast<size_t>(static_cast<int64_t>(q) + cols[k]); };
+  // hybrid, cone: the best reference (raw distance) of each column of the window
+  std::vector<int64_t> bests;
+  for (size_t k = 0; k < cols.size(); ++k) bests.push_back(best_raw_ring_[columnOf(k) % span_]);
+  std::vector<double> score(n, kInf), acc(n);
+  std::vector<size_t> best_traj(n, 0);
+  std::vector<std::vector<uint8_t>> inside(method == "cone" ? num_v : 0);  // cone: trajectories in the data
+  std::vector<uint8_t> allowed;
+  for (size_t v = 0; v < num_v; ++v) {
+    const std::vector<int>& rows = shape_.trajectories[v].rows;
+    // Sums in column order; a cell outside the data is +inf, and so is the sum.
+    std::fill(acc.begin(), acc.end(), 0.0);
+    double* sum = acc.data();
+    for (size_t k = 0; k < cols.size(); ++k) {
+      const double* c = column(columnOf(k)) + rows[k];
+      for (size_t r = 0; r < n; ++r) sum[r] += c[r];
+    }
+    if (method == "cone") {
+      inside[v].resize(n);
+      for (size_t r = 0; r < n; ++r) inside[v][r] = std::isfinite(acc[r]);
+      continue;
+    }
+    if (method == "hybrid") {
+      // SeqSLAMInstance.m searchScore: a trajectory through none of the
+      // window's best references is dropped (any of them, in any column).
+      allowed.assign(n, 0);
+      for (int64_t b : bests) {
+        if (b < 0) continue;
+        for (int rk : rows) {
+          const int64_t r = b - rk;
+          if (r >= 0 && r < static_cast<int64_t>(n)) allowed[static_cast<size_t>(r)] = 1;
+        }
+      }
+      for (size_t r = 0; r < n; ++r)
+        if (!allowed[r]) acc[r] = kInf;
+    }
+    for (size_t r = 0; r < n; ++r) {
+      if (acc[r] < score[r]) {
+        score[r] = acc[r];
+        best_traj[r] = v;
+      }
+    }
+  }
+  if (method == "cone") {
+    // SeqSLAMInstance.m searchScore: 1 - the share of columns whose best
+    // reference lies on one of the trajectories in the data; the trajectory
+    // shown is the middle one of those.
+    std::vector<size_t> in;
+    for (size_t r = 0; r < n; ++r) {
+      in.clear();
+      for (size_t v = 0; v < num_v; ++v)
+        if (inside[v][r]) in.push_back(v);
+      if (in.empty()) continue;
+      int hits = 0;
+      for (size_t k = 0; k < cols.size(); ++k) {
+        bool hit = false;
+        for (size_t v : in) hit = hit || static_cast<int64_t>(r) + shape_.trajectories[v].rows[k] == bests[k];
+        hits += hit;
+      }
+      score[r] = 1.0 - static_cast<double>(hits) / options_.ds;
+      best_traj[r] = in[(in.size() + 1) / 2 - 1];
+    }
+  }
+  // The k best anchors, and the rival: the best outside +-window/2 of the best.
+  std::vector<uint32_t> order;
+  for (size_t r = 0; r < n; ++r)
+    if (std::isfinite(score[r])) order.push_back(static_cast<uint32_t>(r));
+  if (order.empty()) return;
+  const size_t keep = std::min(k_, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<long>(keep), order.end(), [&](uint32_t a, uint32_t b) {
+    return score[a] < score[b] || (score[a] == score[b] && a < b);
+  });
+  for (size_t i = 0; i < keep; ++i) raw.ranked.push_back({order[i], score[order[i]], 0});
+  const uint32_t best = order[0];
+  const auto half = static_cast<int64_t>(options_.uniqueness_window / 2);
+  for (size_t r = 0; r < n; ++r) {
+    if (std::abs(static_cast<int64_t>(r) - static_cast<int64_t>(best)) <= half || !std::isfinite(score[r])) continue;
+    if (!raw.has_rival || score[r] < raw.rival) raw.rival = score[r];
+    raw.has_rival = true;
+  }
+  SequenceMatch& m = out_[q];
+  m.first_column = columnOf(0);
+  for (int rk : shape_.trajectories[best_traj[best]].rows) m.trajectory.push_back(static_cast<int64_t>(best) + rk);
+}
+
+std::vector<SequenceMatch> SequenceMatcher::finish() {
+  if (next_column_ != posing_.queries) {
+    throwInput("sequence: " + std::to_string(next_column_) + " of the " + std::to_string(posing_.queries) +
+               " query columns were given");
+  }
+  // Sums of the enhanced matrix shifted to a minimum of 0 (OpenSeqSLAM's
+  // DD - min(min(DD))): every trajectory has the same length, so the shift
+  // is L * min on each sum. Online, the minimum is that of the columns seen
+  // when the query was searched.
+  const bool cone = options_.method == "cone";
+  const double length = static_cast<double>(shape_.columns.size());
+  for (size_t q = 0; q < posing_.queries; ++q) {
+    Raw& raw = raw_[q];
+    const double c = cone ? 0.0 : length * (posing_.one_sequence ? raw.shift_min : min_);
+    const double den = raw.has_rival ? raw.rival - c : 0.0;
+    for (const Match& r : raw.ranked) {
+      Match m = r;
+      m.error = den > 0.0 && std::isfinite(den) ? (r.error - c) / den : 1.0;  // no rival: no distinctness
+      out_[q].matches.best.push_back(m);
+    }
+  }
+  return std::move(out_);
+}
+
+}  // namespace ratvision::matching
