@@ -30,7 +30,10 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
   c->add_option("--preset", a.presets, "Built-in preset to run (repeatable; see `ratvision presets`)");
   c->add_flag("--all-presets", a.all_presets,
               "Run every descriptor's defaults and every preset that fits the images");
-  c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, source}");
+  c->add_option("--config", a.config, "Descriptor config JSON file {descriptor, options, sequence, source}");
+  c->add_option("--sequence", a.sequences,
+                "Also run every dense descriptor with this sequence stage: a preset that has one "
+                "(openseqslam, openseqslam2) or a JSON file of sequence options (repeatable; docs/sequence.md)");
   c->add_option("--k", a.top_k, "Matches kept per query (recall@N up to 25 needs 25), besides those on soft-only pairs")->capture_default_str()->check(integerIn(1, 1000));
   c->add_option("--store", a.store, "Template store path: fast (8-bit, SIMD) or exact (double)")
       ->capture_default_str()
@@ -53,8 +56,11 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
 
   // Then the output folder: a location that cannot be written fails now,
   // not after the benchmark.
+  const std::vector<NamedSequence> sequences = namedSequences(a.sequences);
   std::vector<std::filesystem::path> inputs = inputPaths(a.data);
   if (!a.config.empty()) inputs.emplace_back(a.config);
+  for (const NamedSequence& s : sequences)
+    if (s.file) inputs.emplace_back(s.where);
   OutputFolder out = a.out.empty() ? OutputFolder::unique("runs", timestamp("%Y%m%d-%H%M%S"), "bench", inputs)
                                    : OutputFolder(a.out, a.force, "bench", inputs);
 
@@ -78,6 +84,8 @@ int runBench(const BenchArgs& a, const std::string& command_line) {
       }
     }
   }
+
+  specs = withSequences(specs, sequences);
 
   const eval::Posing posing = posingOf(data, a.data.min_gap);
   eval::BenchmarkOptions options;

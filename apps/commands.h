@@ -17,6 +17,7 @@ struct BenchArgs {
   DataArgs data;
   std::vector<std::string> presets;
   std::string config;
+  std::vector<std::string> sequences;  // --sequence: presets with a sequence stage, or sequence option files
   size_t top_k = 25;
   size_t threads = 0;  // 0 = one per core
   std::string store = "fast";

@@ -15,6 +15,7 @@
 #include "descriptors/descriptor.h"
 #include "descriptors/presets.h"
 #include "matching/sad_kernels.h"
+#include "matching/sequence.h"
 
 namespace ratvision::apps {
 namespace {
@@ -289,7 +290,7 @@ eval::Posing posingOf(const LoadedData& d, size_t min_gap) {
 }
 
 eval::DescriptorSpec specOf(const descriptors::Preset& p) {
-  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where};
+  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where, p.sequence};
 }
 
 std::vector<eval::DescriptorSpec> namedSpecs(const std::vector<std::string>& presets, const std::string& config) {
@@ -298,6 +299,45 @@ std::vector<eval::DescriptorSpec> namedSpecs(const std::vector<std::string>& pre
   if (!config.empty()) specs.push_back(specOf(descriptors::loadConfigFile(config)));
   for (const auto& spec : specs) descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
   return specs;
+}
+
+std::vector<NamedSequence> namedSequences(const std::vector<std::string>& values) {
+  std::vector<NamedSequence> out;
+  for (const std::string& v : values) {
+    NamedSequence s;
+    const auto& presets = descriptors::builtinPresets();
+    const auto p = std::find_if(presets.begin(), presets.end(), [&](const auto& x) { return x.name == v; });
+    if (p != presets.end()) {
+      if (p->sequence.is_null()) throwConfig("--sequence " + v + ": the preset has no sequence stage");
+      s = {p->name, p->where + ": sequence", p->sequence, false};
+    } else {
+      const std::filesystem::path path(v);
+      s = {path.stem().string(), v, readJsonFile(path), true};
+    }
+    optionsFromJson<matching::SequenceOptions>(s.options, s.where);  // checked now, before anything runs
+    for (const NamedSequence& t : out)
+      if (t.name == s.name) throwConfig("--sequence " + v + ": a sequence stage named '" + s.name + "' is given twice");
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<eval::DescriptorSpec> withSequences(const std::vector<eval::DescriptorSpec>& specs,
+                                                const std::vector<NamedSequence>& sequences) {
+  std::vector<eval::DescriptorSpec> out;
+  for (const eval::DescriptorSpec& spec : specs) {
+    out.push_back(spec);
+    if (!spec.sequence.is_null()) continue;
+    const auto d = descriptors::Descriptor::create(spec.descriptor, spec.options, spec.where);
+    if (!std::holds_alternative<descriptors::ShiftedSad>(d->comparison())) continue;  // sequences need dense values
+    for (const NamedSequence& s : sequences) {
+      eval::DescriptorSpec v = spec;
+      v.label = spec.label + "+" + s.name;
+      v.sequence = s.options;
+      out.push_back(std::move(v));
+    }
+  }
+  return out;
 }
 
 std::vector<eval::DescriptorSpec> defaultSpecs() {

@@ -91,6 +91,22 @@ eval::DescriptorSpec specOf(const descriptors::Preset& preset);
 /// Every descriptor's defaults, marked optional (skipped when they do not fit the images).
 std::vector<eval::DescriptorSpec> defaultSpecs();
 
+/// A sequence stage of --sequence: a preset's (name = the preset) or a
+/// file's (name = its stem, where = its path).
+struct NamedSequence {
+  std::string name;
+  std::string where;
+  Json options;
+  bool file = false;
+};
+/// The sequence stages of --sequence, each checked: a name is a preset that
+/// has one, anything else a JSON file of sequence options.
+std::vector<NamedSequence> namedSequences(const std::vector<std::string>& values);
+/// The runs, and after each dense one without a sequence stage the same run
+/// with each sequence stage (labelled LABEL+NAME).
+std::vector<eval::DescriptorSpec> withSequences(const std::vector<eval::DescriptorSpec>& specs,
+                                                const std::vector<NamedSequence>& sequences);
+
 /// Local time in strftime's format.
 std::string timestamp(const char* format);
 /// results.json's "software": versions and the SAD kernel.

@@ -14,10 +14,10 @@ extern const size_t kNumPresets;
 
 Preset parsePreset(const Json& json, const std::string& name, const std::string& where) {
   if (!json.is_object()) throwConfig(where + ": expected a JSON object");
-  static const char* kKeys[] = {"descriptor", "options", "source"};
+  static const char* kKeys[] = {"descriptor", "options", "sequence", "source"};
   for (const auto& [key, unused] : json.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
-      throwConfig(where + ": unknown key '" + abbreviate(key) + "'; valid keys: descriptor, options, source");
+      throwConfig(where + ": unknown key '" + abbreviate(key) + "'; valid keys: descriptor, options, sequence, source");
     }
   }
   Preset p;
@@ -29,6 +29,10 @@ Preset parsePreset(const Json& json, const std::string& name, const std::string&
   if (auto o = json.find("options"); o != json.end()) {
     if (!o->is_object()) throwConfig(where + ": key 'options' must be an object");
     p.options = *o;
+  }
+  if (auto s = json.find("sequence"); s != json.end()) {
+    if (!s->is_object()) throwConfig(where + ": key 'sequence' must be an object");
+    p.sequence = *s;
   }
   if (auto s = json.find("source"); s != json.end()) {
     if (!s->is_string()) throwConfig(where + ": key 'source' must be a string");

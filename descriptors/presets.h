@@ -15,6 +15,7 @@ struct Preset {
   std::string source;
   std::string descriptor;
   Json options = Json::object();
+  Json sequence = nullptr;  // the sequence stage's options ({...}), null: single images (matching/sequence.h)
   /// Where the options come from, for errors (Descriptor::create's `where`):
   /// "config/<name>.json" for a built-in preset, the file's path for a config file.
   std::string where;
@@ -28,7 +29,7 @@ const std::vector<Preset>& builtinPresets();
 const Preset& findPreset(const std::string& name);
 
 /// Reads a config file of the preset form {"descriptor": ..., "options":
-/// {...}, "source": ...}; throws a config error naming the file and key.
+/// {...}, "sequence": {...}, "source": ...} ("sequence" optional); throws a config error naming the file and key.
 Preset loadConfigFile(const std::filesystem::path& path);
 
 /// Parses the preset form from JSON; `where` names it in errors and is kept

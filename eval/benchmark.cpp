@@ -14,6 +14,8 @@
 #include "common/parallel.h"
 #include "descriptors/descriptor.h"
 #include "matching/local_view.h"
+#include "matching/sequence.h"
+#include "matching/template_store.h"
 
 namespace ratvision::eval {
 namespace {
@@ -30,6 +32,8 @@ struct ActiveRun {
   size_t group = 0;             // the describe group whose values it uses
   size_t retrieval_from = 0;    // the run whose retrieval it reuses (itself: it runs its own)
   std::vector<bool> blank;      // per frame: no visual input (by its own isBlank)
+  std::optional<matching::SequenceOptions> sequence;  // retrieval by sequences (matching/sequence.h)
+  std::string sequence_where;   // names the sequence options in errors
 };
 
 // Runs whose options differ only in matching keys (Descriptor::matchingKeys)
@@ -48,6 +52,51 @@ std::string keyWithout(const descriptors::Descriptor& d, const std::vector<std::
   Json options = d.options();
   for (const auto& k : dropped) options.erase(k);
   return d.name() + " " + options.dump();
+}
+
+// Retrieval by sequences: the exact distance of every query to every
+// eligible reference frame, column by column into the sequence stage. A
+// reference frame without a value (undecodable) is as far as the column's
+// farthest; a blank or undecodable query claims nothing.
+void runSequenceRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& out, const Posing& posing,
+                          const matching::Store& store, const std::vector<uint32_t>& entry_frame, size_t k,
+                          const ProgressFn& progress) {
+  const auto* dense = dynamic_cast<const matching::TemplateStore*>(&store);
+  if (!dense) {
+    throwConfig(run.sequence_where + ": sequence matching needs a dense descriptor; '" + run.descriptor->name() +
+                "' compares feature sets");
+  }
+  const size_t n_ref = posing.ref->size();
+  const size_t q_begin = posing.twoTraversals() ? n_ref : 0;
+  const size_t n_queries = values.size() - q_begin;
+  const matching::SequencePosing sp{posing.twoTraversals() ? n_ref : values.size(), n_queries,
+                                    !posing.twoTraversals(), posing.min_gap};
+  matching::SequenceMatcher matcher(*run.sequence, sp, k, run.sequence_where);
+  std::vector<double> column;
+  for (size_t qi = 0; qi < n_queries; ++qi) {
+    const size_t f = q_begin + qi;
+    if (progress && qi % 64 == 0) progress(out.spec.label + ": sequences", qi, n_queries);
+    const size_t rows = sp.rowsOf(qi);
+    column.assign(rows, std::numeric_limits<double>::quiet_NaN());
+    if (values[f] && !run.blank[f]) {
+      const auto entries_end = static_cast<uint32_t>(
+          std::lower_bound(entry_frame.begin(), entry_frame.end(), rows) - entry_frame.begin());
+      const matching::PreparedQuery q = dense->prepare(std::get<descriptors::DenseDescriptor>(*values[f]));
+      for (const matching::Match& m : dense->compareAll(q, entries_end)) column[entry_frame[m.id]] = m.error;
+    }
+    double far = 0.0;
+    for (double x : column)
+      if (!std::isnan(x)) far = std::max(far, x);
+    for (double& x : column)
+      if (std::isnan(x)) x = far;
+    matcher.addColumn(column);
+  }
+  std::vector<matching::SequenceMatch> found = matcher.finish();
+  for (size_t qi = 0; qi < n_queries; ++qi) {
+    const size_t f = q_begin + qi;
+    if (!values[f] || run.blank[f]) found[qi].matches.best.clear();  // a blank query claims nothing
+    out.matches.push_back(std::move(found[qi].matches));
+  }
 }
 
 // Retrieval: each query against the eligible entries of one store.
@@ -75,6 +124,12 @@ void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& 
   const size_t soft_extra = maxSoftOnlyRefs(*posing.gt);  // matches the metrics set aside
   auto t0 = Clock::now();
   size_t timed = 0;
+  if (run.sequence) {
+    runSequenceRetrieval(run, values, out, posing, *store, entry_frame, options.top_k + soft_extra, progress);
+    out.timings.retrieval_ms_per_query = msSince(t0) / static_cast<double>(std::max<size_t>(1, n_queries));
+    out.retrieval = evaluateRetrieval(out.matches, *posing.gt, run.sequence->threshold, options.top_k);
+    return;
+  }
   for (size_t qi = 0; qi < n_queries; ++qi) {
     const size_t f = q_begin + qi;
     if (progress && qi % 64 == 0) progress(out.spec.label + ": retrieval", qi, n_queries);
@@ -145,6 +200,11 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     result.runs[i].spec = specs[i];
     runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options, specs[i].where);
     result.runs[i].resolved_options = runs[i].descriptor->options();
+    if (!specs[i].sequence.is_null()) {
+      runs[i].sequence_where = (specs[i].where.empty() ? specs[i].label : specs[i].where) + ": sequence";
+      runs[i].sequence = optionsFromJson<matching::SequenceOptions>(specs[i].sequence, runs[i].sequence_where);
+      result.runs[i].resolved_sequence = optionsToJson(*runs[i].sequence);
+    }
     runs[i].blank.resize(n_all, false);
   }
   // Which runs share values and retrieval, among those that fit the images
@@ -162,7 +222,8 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
         groups.back()->first = i;
         groups.back()->values.resize(n_all);
       }
-      runs[i].retrieval_from = retrieval_of.emplace(keyWithout(d, {d.thresholdKey()}), i).first->second;
+      const std::string key = keyWithout(d, {d.thresholdKey()}) + " " + result.runs[i].resolved_sequence.dump();
+      runs[i].retrieval_from = retrieval_of.emplace(key, i).first->second;
     }
   };
 

@@ -32,6 +32,7 @@ struct DescriptorSpec {
   /// does not fit is an error.
   bool optional = false;
   std::string where;  // config file or preset that set the options, named in errors; empty for defaults
+  Json sequence = nullptr;  // the sequence stage's options, null: single-image retrieval (docs/sequence.md)
 };
 
 /// How the benchmark is posed.
@@ -83,6 +84,7 @@ struct Timings {
 struct DescriptorResult {
   DescriptorSpec spec;
   Json resolved_options;
+  Json resolved_sequence = nullptr;  // every option of the sequence stage, null without one
   std::string skipped;  // non-empty: why this descriptor could not run on the input
   std::vector<matching::QueryMatches> matches;  // retrieval
   RetrievalMetrics retrieval;

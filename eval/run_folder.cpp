@@ -165,7 +165,8 @@ Json resultsJson(const BenchmarkResult& result, const Json& context) {
                 {"descriptor", r.spec.descriptor},
                 {"preset", r.spec.preset.empty() ? Json(nullptr) : Json(r.spec.preset)},
                 {"source", r.spec.source},
-                {"options", r.resolved_options}};
+                {"options", r.resolved_options},
+                {"sequence", r.resolved_sequence}};
     if (!r.skipped.empty()) {
       run["skipped"] = r.skipped;
       run["folder"] = nullptr;

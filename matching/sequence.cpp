@@ -43,6 +43,7 @@ void SequenceOptions::check(const std::string& where) const {
                 detail::shortDump(Json(vmax)));
   }
   checkRange(where, "v_step", v_step, 1e-3, 100.0);
+  checkRange(where, "threshold", threshold, 0.0, 1.0);
   checkRange(where, "contrast_window", contrast_window, 0, 1000000);
   checkRange(where, "uniqueness_window", uniqueness_window, 0, 1000000);
   for (const auto& [key, value] : {std::pair{"contrast_window", contrast_window},
@@ -107,22 +108,24 @@ SequenceShape sequenceShape(const SequenceOptions& o, bool one_sequence) {
   return shape;
 }
 
-SequenceMatcher::SequenceMatcher(const SequenceOptions& options, const SequencePosing& posing, size_t k)
-    : options_(options), posing_(posing), k_(k), shape_(sequenceShape(options, posing.one_sequence)) {
-  options_.check("sequence");
+SequenceMatcher::SequenceMatcher(const SequenceOptions& options, const SequencePosing& posing, size_t k,
+                                 const std::string& where)
+    : options_(options), posing_(posing), k_(k) {
+  options_.check(where);
+  shape_ = sequenceShape(options_, posing_.one_sequence);
   if (posing_.one_sequence && posing_.refs != posing_.queries) {
-    throwInput("sequence: one sequence needs as many references as queries (" + std::to_string(posing_.refs) +
+    throwInput(where + ": one sequence needs as many references as queries (" + std::to_string(posing_.refs) +
                " and " + std::to_string(posing_.queries) + ")");
   }
   span_ = static_cast<size_t>(shape_.columns.back() - shape_.columns.front() + 1);
   if (span_ > posing_.queries) {
-    throwConfig("sequence: key 'ds' = " + std::to_string(options_.ds) + " needs at least " +
+    throwConfig(where + ": key 'ds' = " + std::to_string(options_.ds) + " needs at least " +
                 std::to_string(span_) + " queries; the data has " + std::to_string(posing_.queries));
   }
   for (const auto& [key, value] : {std::pair{"contrast_window", options_.contrast_window},
                                    std::pair{"uniqueness_window", options_.uniqueness_window}}) {
     if (static_cast<size_t>(value) > posing_.refs) {
-      throwConfig(std::string("sequence: key '") + key + "' = " + std::to_string(value) +
+      throwConfig(where + ": key '" + key + "' = " + std::to_string(value) +
                   " is larger than the data's " + std::to_string(posing_.refs) + " references");
     }
   }

@@ -34,6 +34,7 @@ struct SequenceOptions {
   double v_step = 0.1;                 // traj: velocities vmin, vmin + v_step, ... snapped to distinct trajectories
   int contrast_window = 10;            // R: enhancement over +-R/2 references (even; 0: none)
   int uniqueness_window = 10;          // references within +-window/2 of the best are not its rival (even)
+  double threshold = 0.9;              // a match is claimed when its score is below (OpenSeqSLAM's demo; OpenSeqSLAM2.0's u > 1.111)
 
   template <class V>
   void visit(V& v) {
@@ -44,6 +45,7 @@ struct SequenceOptions {
     v("v_step", v_step, "traj: velocity step before snapping to distinct trajectories");
     v("contrast_window", contrast_window, "contrast enhancement window R, references (even; 0 = none)");
     v("uniqueness_window", uniqueness_window, "window around the best excluded from the rival, references (even)");
+    v("threshold", threshold, "score below which a match is claimed, [0, 1]");
   }
   void check(const std::string& where) const;
 };
@@ -90,8 +92,9 @@ SequenceShape sequenceShape(const SequenceOptions& options, bool one_sequence);
 /// window of enhanced columns, O(refs x ds), never the whole matrix.
 class SequenceMatcher {
  public:
-  /// k: references kept per query.
-  SequenceMatcher(const SequenceOptions& options, const SequencePosing& posing, size_t k);
+  /// k: references kept per query; `where` names the options in errors.
+  SequenceMatcher(const SequenceOptions& options, const SequencePosing& posing, size_t k,
+                  const std::string& where = "sequence");
   void addColumn(const std::vector<double>& distances);
   /// Every query's result, in query order.
   std::vector<SequenceMatch> finish();

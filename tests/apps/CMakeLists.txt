@@ -48,3 +48,8 @@ ratvision_add_test(output_file_test SOURCES output_file_test.cpp DEPS nlohmann_j
 target_compile_definitions(output_file_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
 target_include_directories(output_file_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(output_file_test ratvision)
+
+ratvision_add_test(sequence_cli_test SOURCES sequence_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(sequence_cli_test PRIVATE RATVISION_EXE="$<TARGET_FILE:ratvision>")
+target_include_directories(sequence_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(sequence_cli_test ratvision)

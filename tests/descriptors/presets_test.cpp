@@ -30,6 +30,16 @@ const Json& expectedPresets() {
     "milford2012_seqslam": {"descriptor": "intensity_profile", "source": "Milford and Wyeth 2012 (SeqSLAM", "threshold": 0.1,
       "options": {"template_x_size": 64, "template_y_size": 32, "vt_normalisation": 0, "vt_patch_normalisation": 4,
                   "vt_min_patch_normalisation_std": 1e-6, "vt_shift_match": 0, "vt_match_threshold": 0.1}},
+    "openseqslam": {"descriptor": "intensity_profile", "source": "Suenderhauf 2013 (OpenSeqSLAM", "threshold": 0.1,
+      "options": {"template_x_size": 64, "template_y_size": 32, "vt_normalisation": 0, "vt_patch_normalisation": 4,
+                  "vt_min_patch_normalisation_std": 1e-6, "vt_shift_match": 0, "vt_match_threshold": 0.1},
+      "sequence": {"method": "openseqslam", "ds": 10, "vmin": 0.8, "vmax": 1.2, "contrast_window": 10,
+                   "uniqueness_window": 10, "threshold": 0.9}},
+    "openseqslam2": {"descriptor": "intensity_profile", "source": "Talbot et al. 2018 (OpenSeqSLAM2.0", "threshold": 0.1,
+      "options": {"template_x_size": 64, "template_y_size": 32, "vt_normalisation": 0, "vt_patch_normalisation": 4,
+                  "vt_min_patch_normalisation_std": 1e-6, "vt_shift_match": 0, "vt_match_threshold": 0.1},
+      "sequence": {"method": "traj", "ds": 15, "vmin": 0.8, "vmax": 1.2, "v_step": 0.1, "contrast_window": 10,
+                   "uniqueness_window": 10, "threshold": 0.9}},
     "openratslam_irat": {"descriptor": "intensity_profile", "source": "config_irataus", "threshold": 0.03,
       "options": {"image_crop_y_max": 150, "template_x_size": 60, "template_y_size": 20, "vt_shift_match": 4,
                   "vt_step_match": 1, "vt_normalisation": 0, "vt_match_threshold": 0.03}},
@@ -72,6 +82,7 @@ TEST(Presets, EveryPresetResolvesToTheValuesOfItsSource) {
     EXPECT_EQ(p.descriptor, e["descriptor"].get<std::string>());
     EXPECT_NE(p.source.find(e["source"].get<std::string>()), std::string::npos) << p.source;
     EXPECT_EQ(p.options, e["options"]);  // the file holds exactly these keys and values
+    EXPECT_EQ(p.sequence, e.value("sequence", Json(nullptr)));  // a sequence stage only where the source has one
     const auto d = Descriptor::create(p.descriptor, p.options, p.where);
     EXPECT_EQ(d->name(), p.descriptor);
     EXPECT_DOUBLE_EQ(d->matchThreshold(), e["threshold"].get<double>());

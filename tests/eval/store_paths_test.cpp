@@ -133,7 +133,7 @@ TEST(StorePaths, SyntheticWorldFastEqualsExact) {
   Posing p;
   p.ref = seq.get();
   p.gt = &gt;
-  expectSameAnswers(p, "synthetic", 11);
+  expectSameAnswers(p, "synthetic", 13);
 }
 
 TEST(StorePaths, CorridorFastEqualsExactInBothPosings) {
@@ -146,14 +146,14 @@ TEST(StorePaths, CorridorFastEqualsExactInBothPosings) {
   two.ref = ref.get();
   two.query = query.get();
   two.gt = &gt;
-  expectSameAnswers(two, "corridor, two traversals", 10);
+  expectSameAnswers(two, "corridor, two traversals", 12);
   Concatenated one_seq(*ref, *query);
   const datasets::GroundTruth gt1 = gt.asOneSequence();
   Posing one;
   one.ref = &one_seq;
   one.gt = &gt1;
   one.min_gap = 50;
-  expectSameAnswers(one, "corridor, one sequence", 10);
+  expectSameAnswers(one, "corridor, one sequence", 12);
 }
 
 TEST(StorePaths, NordlandFastEqualsExact) {
@@ -174,7 +174,7 @@ TEST(StorePaths, NordlandFastEqualsExact) {
   p.ref = &s;
   p.query = &w;
   p.gt = &gt;
-  expectSameAnswers(p, "nordland", 10);
+  expectSameAnswers(p, "nordland", 12);
 }
 
 }  // namespace
