@@ -21,3 +21,4 @@ target_link_libraries(odometry_drift PRIVATE ratvision::odometry ratvision::eval
 ratvision_set_warnings(odometry_drift)
 ratvision_add_bench(bench_posecells ratvision::slam)
 ratvision_add_bench(bench_experience_map ratvision::slam)
+ratvision_add_bench(bench_sequence ratvision::matching)
