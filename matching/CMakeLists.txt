@@ -7,3 +7,6 @@ ratvision_add_module(matching
 # CPU check (matching/sad_kernels.h).
 set_source_files_properties(sad_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
 set_source_files_properties(sad_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw")
+# sqrt without errno (its argument is never negative there) so that the
+# contrast enhancement's square roots vectorise; the results are the same.
+set_source_files_properties(sequence.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -25,6 +25,68 @@ std::vector<double> colon(double a, double step, double b) {
   return out;
 }
 
+// out[r] = the sum over k of cols[k][r] for r in [0, n), each in k order
+// (as the plain loop adds them); blocks of 8 anchors stay in registers
+// across the columns.
+void trajectorySums(const std::vector<const double*>& cols, size_t n, double* out) {
+  constexpr size_t kBlock = 8;
+  size_t r = 0;
+  for (; r + kBlock <= n; r += kBlock) {
+    double a[kBlock] = {};
+    for (const double* col : cols) {
+      const double* c = col + r;
+      for (size_t b = 0; b < kBlock; ++b) a[b] += c[b];
+    }
+    for (size_t b = 0; b < kBlock; ++b) out[r + b] = a[b];
+  }
+  for (; r < n; ++r) {
+    double a = 0.0;
+    for (const double* col : cols) a += col[r];
+    out[r] = a;
+  }
+}
+
+// doContrastEnhancement.m: each cell against the mean and standard
+// deviation (n - 1) of the cells within +-h of it (clipped at the ends); a
+// flat window has no contrast (0). Cells whose window is whole go 8 at a
+// time, each with its sums in the same order as the clipped ones.
+void enhanceColumn(const double* d, size_t n, size_t h, double* e) {
+  if (h == 0) {
+    std::copy(d, d + n, e);
+    return;
+  }
+  const auto one = [&](size_t i) {
+    const size_t a = i > h ? i - h : 0, b = std::min(n - 1, i + h);
+    const double cnt = static_cast<double>(b - a + 1);
+    double sum = 0.0;
+    for (size_t t = a; t <= b; ++t) sum += d[t];
+    const double mean = sum / cnt;
+    double ss = 0.0;
+    for (size_t t = a; t <= b; ++t) ss += (d[t] - mean) * (d[t] - mean);
+    const double sd = b > a ? std::sqrt(ss / (cnt - 1.0)) : 0.0;
+    e[i] = sd > 0.0 ? (d[i] - mean) / sd : 0.0;
+  };
+  constexpr size_t kBlock = 8;
+  const size_t w = 2 * h + 1;
+  const double cnt = static_cast<double>(w);
+  size_t i = 0;
+  for (; i < std::min(h, n); ++i) one(i);
+  for (; i + h < n && i + kBlock + h <= n; i += kBlock) {
+    const double* x = d + (i - h);  // cell i + b's window is x[b .. b + 2h]
+    double mean[kBlock] = {}, ss[kBlock] = {};
+    for (size_t t = 0; t < w; ++t)
+      for (size_t b = 0; b < kBlock; ++b) mean[b] += x[b + t];
+    for (size_t b = 0; b < kBlock; ++b) mean[b] /= cnt;
+    for (size_t t = 0; t < w; ++t)
+      for (size_t b = 0; b < kBlock; ++b) ss[b] += (x[b + t] - mean[b]) * (x[b + t] - mean[b]);
+    for (size_t b = 0; b < kBlock; ++b) {
+      const double sd = std::sqrt(ss[b] / (cnt - 1.0));
+      e[i + b] = sd > 0.0 ? (d[i + b] - mean[b]) / sd : 0.0;
+    }
+  }
+  for (; i < n; ++i) one(i);
+}
+
 }  // namespace
 
 void SequenceOptions::check(const std::string& where) const {
@@ -163,21 +225,8 @@ void SequenceMatcher::addColumn(const std::vector<double>& d) {
   // deviation (n - 1) of the references within +-R/2 in its column.
   double* e = ring_.data() + (j % span_) * stride_ + pad_;
   std::fill(e - pad_, e - pad_ + stride_, kInf);
-  const auto h = static_cast<size_t>(options_.contrast_window / 2);
+  enhanceColumn(d.data(), n, static_cast<size_t>(options_.contrast_window / 2), e);
   for (size_t i = 0; i < n; ++i) {
-    if (h == 0) {
-      e[i] = d[i];
-    } else {
-      const size_t a = i > h ? i - h : 0, b = std::min(n - 1, i + h);
-      const double cnt = static_cast<double>(b - a + 1);
-      double sum = 0.0;
-      for (size_t t = a; t <= b; ++t) sum += d[t];
-      const double mean = sum / cnt;
-      double ss = 0.0;
-      for (size_t t = a; t <= b; ++t) ss += (d[t] - mean) * (d[t] - mean);
-      const double sd = b > a ? std::sqrt(ss / (cnt - 1.0)) : 0.0;
-      e[i] = sd > 0.0 ? (d[i] - mean) / sd : 0.0;  // a flat window has no contrast
-    }
     if (!any_ || e[i] < min_) min_ = e[i];
     any_ = true;
   }
@@ -202,44 +251,67 @@ void SequenceMatcher::search(size_t q) {
   // hybrid, cone: the best reference (raw distance) of each column of the window
   std::vector<int64_t> bests;
   for (size_t k = 0; k < cols.size(); ++k) bests.push_back(best_raw_ring_[columnOf(k) % span_]);
-  std::vector<double> score(n, kInf), acc(n);
-  std::vector<size_t> best_traj(n, 0);
+  std::vector<double>& score = score_;
+  std::vector<double>& acc = acc_;
+  std::vector<uint32_t>& best_traj = best_traj_;
+  score.assign(n, kInf);
+  acc.resize(n);
+  best_traj.assign(n, 0);
   std::vector<std::vector<uint8_t>> inside(method == "cone" ? num_v : 0);  // cone: trajectories in the data
-  std::vector<uint8_t> allowed;
-  for (size_t v = 0; v < num_v; ++v) {
-    const std::vector<int>& rows = shape_.trajectories[v].rows;
-    // Sums in column order; a cell outside the data is +inf, and so is the sum.
-    std::fill(acc.begin(), acc.end(), 0.0);
-    double* sum = acc.data();
-    for (size_t k = 0; k < cols.size(); ++k) {
-      const double* c = column(columnOf(k)) + rows[k];
-      for (size_t r = 0; r < n; ++r) sum[r] += c[r];
-    }
-    if (method == "cone") {
+  // Per trajectory shape, the first cell of each column for anchor 0 (a
+  // cell outside the data is +inf, and so is every sum through it).
+  std::vector<std::vector<const double*>> starts(num_v, std::vector<const double*>(cols.size()));
+  for (size_t v = 0; v < num_v; ++v)
+    for (size_t k = 0; k < cols.size(); ++k) starts[v][k] = column(columnOf(k)) + shape_.trajectories[v].rows[k];
+  if (method == "cone") {
+    for (size_t v = 0; v < num_v; ++v) {
+      trajectorySums(starts[v], n, acc.data());
       inside[v].resize(n);
       for (size_t r = 0; r < n; ++r) inside[v][r] = std::isfinite(acc[r]);
-      continue;
     }
-    if (method == "hybrid") {
-      // SeqSLAMInstance.m searchScore: a trajectory through none of the
-      // window's best references is dropped (any of them, in any column).
-      allowed.assign(n, 0);
+  } else {
+    // hybrid (SeqSLAMInstance.m searchScore): a trajectory through none of
+    // the window's best references is dropped (any of them, in any column).
+    std::vector<std::vector<uint8_t>> allowed(method == "hybrid" ? num_v : 0);
+    for (size_t v = 0; v < allowed.size(); ++v) {
+      allowed[v].assign(n, 0);
       for (int64_t b : bests) {
         if (b < 0) continue;
-        for (int rk : rows) {
+        for (int rk : shape_.trajectories[v].rows) {
           const int64_t r = b - rk;
-          if (r >= 0 && r < static_cast<int64_t>(n)) allowed[static_cast<size_t>(r)] = 1;
+          if (r >= 0 && r < static_cast<int64_t>(n)) allowed[v][static_cast<size_t>(r)] = 1;
         }
       }
-      for (size_t r = 0; r < n; ++r)
-        if (!allowed[r]) acc[r] = kInf;
     }
-    for (size_t r = 0; r < n; ++r) {
-      if (acc[r] < score[r]) {
-        score[r] = acc[r];
-        best_traj[r] = v;
+    // Each anchor's smallest sum over the shapes, the first shape on a tie;
+    // blocks of 8 anchors stay in registers across shapes and columns, and
+    // each sum is added in column order, as the plain loop adds it.
+    constexpr size_t kBlock = 8;
+    const auto block = [&](size_t r0, size_t width) {
+      double best[kBlock], sum[kBlock];
+      uint32_t which[kBlock] = {};
+      for (size_t b = 0; b < width; ++b) best[b] = kInf;
+      for (size_t v = 0; v < num_v; ++v) {
+        for (size_t b = 0; b < width; ++b) sum[b] = 0.0;
+        for (const double* col : starts[v])
+          for (size_t b = 0; b < width; ++b) sum[b] += col[r0 + b];
+        if (!allowed.empty())
+          for (size_t b = 0; b < width; ++b) sum[b] = allowed[v][r0 + b] ? sum[b] : kInf;
+        const auto vi = static_cast<uint32_t>(v);
+        for (size_t b = 0; b < width; ++b) {
+          const uint32_t lower = 0u - static_cast<uint32_t>(sum[b] < best[b]);
+          best[b] = std::min(sum[b], best[b]);
+          which[b] = (vi & lower) | (which[b] & ~lower);
+        }
       }
-    }
+      for (size_t b = 0; b < width; ++b) {
+        score[r0 + b] = best[b];
+        best_traj[r0 + b] = which[b];
+      }
+    };
+    size_t r0 = 0;
+    for (; r0 + kBlock <= n; r0 += kBlock) block(r0, kBlock);
+    if (r0 < n) block(r0, n - r0);
   }
   if (method == "cone") {
     // SeqSLAMInstance.m searchScore: 1 - the share of columns whose best
@@ -258,7 +330,7 @@ void SequenceMatcher::search(size_t q) {
         hits += hit;
       }
       score[r] = 1.0 - static_cast<double>(hits) / options_.ds;
-      best_traj[r] = in[(in.size() + 1) / 2 - 1];
+      best_traj[r] = static_cast<uint32_t>(in[(in.size() + 1) / 2 - 1]);
     }
   }
   // The k best anchors, and the rival: the best outside +-window/2 of the best.

@@ -122,6 +122,8 @@ class SequenceMatcher {
     double shift_min = 0.0;             // one sequence: the minimum when the query was searched
   };
   std::vector<Raw> raw_;
+  std::vector<double> score_, acc_;     // search()'s scratch: per anchor, the best and the current sum
+  std::vector<uint32_t> best_traj_;     // per anchor, its best trajectory
   std::vector<SequenceMatch> out_;
 };
 
