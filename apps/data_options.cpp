@@ -290,7 +290,7 @@ eval::Posing posingOf(const LoadedData& d, size_t min_gap) {
 }
 
 eval::DescriptorSpec specOf(const descriptors::Preset& p) {
-  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where, p.sequence};
+  return {p.name, p.name, p.source, p.descriptor, p.options, false, p.where, p.sequence, ""};
 }
 
 std::vector<eval::DescriptorSpec> namedSpecs(const std::vector<std::string>& presets, const std::string& config) {
@@ -334,6 +334,7 @@ std::vector<eval::DescriptorSpec> withSequences(const std::vector<eval::Descript
       eval::DescriptorSpec v = spec;
       v.label = spec.label + "+" + s.name;
       v.sequence = s.options;
+      v.sequence_where = s.where;
       out.push_back(std::move(v));
     }
   }
@@ -342,7 +343,7 @@ std::vector<eval::DescriptorSpec> withSequences(const std::vector<eval::Descript
 
 std::vector<eval::DescriptorSpec> defaultSpecs() {
   std::vector<eval::DescriptorSpec> specs;
-  for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
+  for (const auto& name : descriptors::Descriptor::names()) specs.push_back({name, "", "defaults", name, Json::object(), true, "", nullptr, ""});
   return specs;
 }
 

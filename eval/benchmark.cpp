@@ -54,6 +54,11 @@ std::string keyWithout(const descriptors::Descriptor& d, const std::vector<std::
   return d.name() + " " + options.dump();
 }
 
+// The threshold a run's retrieval is scored at: its sequence stage's, or its descriptor's.
+double thresholdOf(const ActiveRun& run) {
+  return run.sequence ? run.sequence->threshold : run.descriptor->matchThreshold();
+}
+
 // Retrieval by sequences: the exact distance of every query to every
 // eligible reference frame, column by column into the sequence stage. A
 // reference frame without a value (undecodable) is as far as the column's
@@ -82,7 +87,10 @@ void runSequenceRetrieval(const ActiveRun& run, const Values& values, Descriptor
       const auto entries_end = static_cast<uint32_t>(
           std::lower_bound(entry_frame.begin(), entry_frame.end(), rows) - entry_frame.begin());
       const matching::PreparedQuery q = dense->prepare(std::get<descriptors::DenseDescriptor>(*values[f]));
-      for (const matching::Match& m : dense->compareAll(q, entries_end)) column[entry_frame[m.id]] = m.error;
+      for (const matching::Match& m : dense->compareAll(q, entries_end)) {
+        column[entry_frame[m.id]] = m.error;
+        if (!out.distances.empty()) out.distances(static_cast<int>(qi), static_cast<int>(entry_frame[m.id])) = static_cast<float>(m.error);
+      }
     }
     double far = 0.0;
     for (double x : column)
@@ -127,7 +135,7 @@ void runRetrieval(const ActiveRun& run, const Values& values, DescriptorResult& 
   if (run.sequence) {
     runSequenceRetrieval(run, values, out, posing, *store, entry_frame, options.top_k + soft_extra, progress);
     out.timings.retrieval_ms_per_query = msSince(t0) / static_cast<double>(std::max<size_t>(1, n_queries));
-    out.retrieval = evaluateRetrieval(out.matches, *posing.gt, run.sequence->threshold, options.top_k);
+    out.retrieval = evaluateRetrieval(out.matches, *posing.gt, thresholdOf(run), options.top_k);
     return;
   }
   for (size_t qi = 0; qi < n_queries; ++qi) {
@@ -201,7 +209,8 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
     runs[i].descriptor = descriptors::Descriptor::create(specs[i].descriptor, specs[i].options, specs[i].where);
     result.runs[i].resolved_options = runs[i].descriptor->options();
     if (!specs[i].sequence.is_null()) {
-      runs[i].sequence_where = (specs[i].where.empty() ? specs[i].label : specs[i].where) + ": sequence";
+      runs[i].sequence_where = !specs[i].sequence_where.empty() ? specs[i].sequence_where
+                               : (specs[i].where.empty() ? specs[i].label : specs[i].where) + ": sequence";
       runs[i].sequence = optionsFromJson<matching::SequenceOptions>(specs[i].sequence, runs[i].sequence_where);
       result.runs[i].resolved_sequence = optionsToJson(*runs[i].sequence);
     }
@@ -328,7 +337,7 @@ BenchmarkResult runBenchmark(const std::vector<DescriptorSpec>& specs, const Pos
         out.distances = result.runs[i].distances;
         out.timings.retrieval_ms_per_query = result.runs[i].timings.retrieval_ms_per_query;
         out.retrieval =
-            evaluateRetrieval(out.matches, *posing.gt, runs[m].descriptor->matchThreshold(), options.top_k);
+            evaluateRetrieval(out.matches, *posing.gt, thresholdOf(runs[m]), options.top_k);
         partDone(m);
       }
     } else {

@@ -33,6 +33,7 @@ struct DescriptorSpec {
   bool optional = false;
   std::string where;  // config file or preset that set the options, named in errors; empty for defaults
   Json sequence = nullptr;  // the sequence stage's options, null: single-image retrieval (docs/sequence.md)
+  std::string sequence_where;  // names the sequence options in errors (default: where + ": sequence")
 };
 
 /// How the benchmark is posed.

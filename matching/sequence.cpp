@@ -47,9 +47,11 @@ void trajectorySums(const std::vector<const double*>& cols, size_t n, double* ou
 }
 
 // doContrastEnhancement.m: each cell against the mean and standard
-// deviation (n - 1) of the cells within +-h of it (clipped at the ends); a
-// flat window has no contrast (0). Cells whose window is whole go 8 at a
-// time, each with its sums in the same order as the clipped ones.
+// deviation (n - 1) of the cells within +-h of it (clipped at the ends). A
+// window whose cells are all equal has no contrast: 0 (its mean, rounded,
+// need not equal its cells, which would make rounding noise a strong
+// contrast). Cells whose window is whole go 8 at a time, each with its sums
+// in the same order as the clipped ones.
 void enhanceColumn(const double* d, size_t n, size_t h, double* e) {
   if (h == 0) {
     std::copy(d, d + n, e);
@@ -58,13 +60,17 @@ void enhanceColumn(const double* d, size_t n, size_t h, double* e) {
   const auto one = [&](size_t i) {
     const size_t a = i > h ? i - h : 0, b = std::min(n - 1, i + h);
     const double cnt = static_cast<double>(b - a + 1);
-    double sum = 0.0;
-    for (size_t t = a; t <= b; ++t) sum += d[t];
+    double sum = 0.0, lo = d[a], hi = d[a];
+    for (size_t t = a; t <= b; ++t) {
+      sum += d[t];
+      lo = std::min(lo, d[t]);
+      hi = std::max(hi, d[t]);
+    }
     const double mean = sum / cnt;
     double ss = 0.0;
     for (size_t t = a; t <= b; ++t) ss += (d[t] - mean) * (d[t] - mean);
     const double sd = b > a ? std::sqrt(ss / (cnt - 1.0)) : 0.0;
-    e[i] = sd > 0.0 ? (d[i] - mean) / sd : 0.0;
+    e[i] = lo < hi && sd > 0.0 ? (d[i] - mean) / sd : 0.0;
   };
   constexpr size_t kBlock = 8;
   const size_t w = 2 * h + 1;
@@ -73,15 +79,21 @@ void enhanceColumn(const double* d, size_t n, size_t h, double* e) {
   for (; i < std::min(h, n); ++i) one(i);
   for (; i + h < n && i + kBlock + h <= n; i += kBlock) {
     const double* x = d + (i - h);  // cell i + b's window is x[b .. b + 2h]
-    double mean[kBlock] = {}, ss[kBlock] = {};
-    for (size_t t = 0; t < w; ++t)
-      for (size_t b = 0; b < kBlock; ++b) mean[b] += x[b + t];
+    double mean[kBlock] = {}, ss[kBlock] = {}, lo[kBlock], hi[kBlock];
+    for (size_t b = 0; b < kBlock; ++b) lo[b] = hi[b] = x[b];
+    for (size_t t = 0; t < w; ++t) {
+      for (size_t b = 0; b < kBlock; ++b) {
+        mean[b] += x[b + t];
+        lo[b] = std::min(lo[b], x[b + t]);
+        hi[b] = std::max(hi[b], x[b + t]);
+      }
+    }
     for (size_t b = 0; b < kBlock; ++b) mean[b] /= cnt;
     for (size_t t = 0; t < w; ++t)
       for (size_t b = 0; b < kBlock; ++b) ss[b] += (x[b + t] - mean[b]) * (x[b + t] - mean[b]);
     for (size_t b = 0; b < kBlock; ++b) {
       const double sd = std::sqrt(ss[b] / (cnt - 1.0));
-      e[i + b] = sd > 0.0 ? (d[i + b] - mean[b]) / sd : 0.0;
+      e[i + b] = lo[b] < hi[b] && sd > 0.0 ? (d[i + b] - mean[b]) / sd : 0.0;
     }
   }
   for (; i < n; ++i) one(i);
@@ -104,8 +116,15 @@ void SequenceOptions::check(const std::string& where) const {
     throwConfig(where + ": key 'vmin' = " + detail::shortDump(Json(vmin)) + " is above 'vmax' = " +
                 detail::shortDump(Json(vmax)));
   }
+  if (method == "openseqslam" && vmin < 0.5) {
+    throwConfig(where + ": key 'vmin' = " + detail::shortDump(Json(vmin)) +
+                " is below 0.5, where OpenSeqSLAM's match (start + ds/2) can lie beyond the trajectory");
+  }
   checkRange(where, "v_step", v_step, 1e-3, 100.0);
   checkRange(where, "threshold", threshold, 0.0, 1.0);
+  if (threshold == 1.0) {
+    throwConfig(where + ": key 'threshold' = 1 would claim every query, also those with no distinct rival (score 1)");
+  }
   checkRange(where, "contrast_window", contrast_window, 0, 1000000);
   checkRange(where, "uniqueness_window", uniqueness_window, 0, 1000000);
   for (const auto& [key, value] : {std::pair{"contrast_window", contrast_window},
@@ -120,6 +139,12 @@ void SequenceOptions::check(const std::string& where) const {
 size_t SequencePosing::rowsOf(size_t j) const {
   if (!one_sequence) return refs;
   return j > min_gap ? j - min_gap : 0;
+}
+
+std::vector<double> enhancedColumn(const std::vector<double>& d, int contrast_window) {
+  std::vector<double> e(d.size());
+  enhanceColumn(d.data(), d.size(), static_cast<size_t>(contrast_window / 2), e.data());
+  return e;
 }
 
 SequenceShape sequenceShape(const SequenceOptions& o, bool one_sequence) {
@@ -230,10 +255,16 @@ void SequenceMatcher::addColumn(const std::vector<double>& d) {
     if (!any_ || e[i] < min_) min_ = e[i];
     any_ = true;
   }
+  // The column's best reference by raw distance (hybrid, cone), the first on
+  // a tie as MATLAB's min; a column whose distances are all equal (a blank
+  // query) has none.
   int64_t best = -1;
-  for (size_t i = 0; i < n; ++i)
+  bool flat = true;
+  for (size_t i = 0; i < n; ++i) {
     if (best < 0 || d[i] < d[static_cast<size_t>(best)]) best = static_cast<int64_t>(i);
-  best_raw_ring_[j % span_] = best;
+    flat = flat && d[i] == d[0];
+  }
+  best_raw_ring_[j % span_] = flat ? -1 : best;
   ++next_column_;
   const int last = shape_.columns.back();
   if (static_cast<int64_t>(j) - last + shape_.columns.front() >= 0) search(j - static_cast<size_t>(last));

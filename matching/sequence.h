@@ -86,6 +86,10 @@ struct SequenceShape {
 };
 SequenceShape sequenceShape(const SequenceOptions& options, bool one_sequence);
 
+/// One column's contrast enhancement as the stage applies it (window R,
+/// even; 0: none).
+std::vector<double> enhancedColumn(const std::vector<double>& distances, int contrast_window);
+
 /// The whole stage over a difference matrix given column by column: call
 /// addColumn for query columns 0, 1, ... in order with the distances of that
 /// query to references [0, posing.rowsOf(j)), then finish(). Memory is one

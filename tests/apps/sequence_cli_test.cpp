@@ -100,6 +100,18 @@ TEST(SequenceCli, SequenceFlagAddsAStageToEveryDenseDescriptor) {
     EXPECT_NE(e.err.find(bad), std::string::npos) << e.err;
     EXPECT_FALSE(fs::exists(tmpRoot() / "sequence_flag_bad")) << bad;
   }
+  // Runs that differ only in the descriptor's threshold share one retrieval;
+  // each is scored at its sequence stage's threshold, not its descriptor's.
+  const fs::path shared = fresh("sequence_flag_shared");
+  const Result s = run("bench --quiet --synth-config " + world.string() +
+                       " --preset kyprou2009_indoor --preset kyprou2009_outdoor --sequence openseqslam --out " + shared.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  const Json js = Json::parse(slurp(shared / "results.json"));
+  ASSERT_EQ(js["runs"].size(), 4u);
+  EXPECT_EQ(js["runs"][3]["label"], "kyprou2009_outdoor+openseqslam");
+  EXPECT_EQ(js["runs"][1]["retrieval"]["threshold"], 0.9);
+  EXPECT_EQ(js["runs"][3]["retrieval"]["threshold"], 0.9);
+  EXPECT_EQ(js["runs"][2]["retrieval"]["threshold"], 0.1);  // kyprou2009_outdoor's own
   const fs::path typo = config("typo_seq.json", R"({"method": "traj", "d_s": 15})");
   const Result e = run("bench --quiet --synth-config " + world.string() + " --sequence " + typo.string());
   EXPECT_EQ(e.status, 3);

@@ -46,7 +46,7 @@ std::vector<std::vector<double>> matrix(double path_depth, bool random, uint32_t
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::vector<double>> d(kQueries, std::vector<double>(kRefs, 1.0));
   for (size_t j = 0; j < kQueries; ++j)
-    for (size_t i = 0; i < kRefs; ++i) d[j][i] = (random ? u(rng) : 1.0) - (i == j ? path_depth : 0.0);
+    for (size_t i = 0; i < kRefs; ++i) d[j][i] = (random ? u(rng) : 0.7) - (i == j ? path_depth : 0.0);
   return d;
 }
 
@@ -68,8 +68,9 @@ TEST(SequenceMetrics, ARandomMatrixScoresAtChance) {
 }
 
 TEST(SequenceMetrics, TheSameDistanceEverywhereScoresNothing) {
-  // Flat columns enhance to 0; every sum ties, no rival is distinct: every
-  // score is 1 and the ranking is the references in order.
+  // Flat columns enhance to 0 (0.7 is not a sum of 11 0.7s divided by 11 in
+  // doubles: the mean alone would leave rounding noise as contrast); every
+  // sum ties, no rival is distinct: every score is 1.
   for (const char* method : {"openseqslam", "traj", "cone", "hybrid"}) {
     const eval::RetrievalMetrics r = score(method, matrix(0.0, false));
     EXPECT_LT(r.auc, 0.02) << method;

@@ -59,10 +59,10 @@ class Concatenated : public datasets::Sequence {
 std::vector<DescriptorSpec> denseSpecs() {
   std::vector<DescriptorSpec> specs;
   for (const std::string name : {"intensity_profile", "ft_profile", "gabor_grid"})
-    specs.push_back({name, "", "defaults", name, Json::object(), true, ""});
+    specs.push_back({name, "", "defaults", name, Json::object(), true, "", nullptr, ""});
   for (const auto& p : descriptors::builtinPresets()) {
     if (p.descriptor == "orb") continue;  // feature sets do not use the template store
-    specs.push_back({p.name, p.name, p.source, p.descriptor, p.options, true, p.where});
+    specs.push_back({p.name, p.name, p.source, p.descriptor, p.options, true, p.where, p.sequence, ""});
   }
   return specs;
 }

@@ -84,12 +84,16 @@ inline PlainResult plainSequence(const SequenceOptions& o, const SequencePosing&
       }
       const long a = std::max(0L, i - o.contrast_window / 2), b = std::min(n - 1, i + o.contrast_window / 2);
       double mean = 0.0;
-      for (long t = a; t <= b; ++t) mean += d[j][t];
+      bool flat = true;  // all cells of the window equal: no contrast
+      for (long t = a; t <= b; ++t) {
+        mean += d[j][t];
+        flat = flat && d[j][t] == d[j][a];
+      }
       mean /= static_cast<double>(b - a + 1);
       double var = 0.0;
       for (long t = a; t <= b; ++t) var += (d[j][t] - mean) * (d[j][t] - mean);
       const double sd = b > a ? std::sqrt(var / static_cast<double>(b - a)) : 0.0;
-      e[j][i] = sd > 0 ? (d[j][i] - mean) / sd : 0.0;
+      e[j][i] = !flat && sd > 0 ? (d[j][i] - mean) / sd : 0.0;
     }
   }
   const std::vector<Path> paths = plainPaths(o, pos.one_sequence);
@@ -114,7 +118,9 @@ inline PlainResult plainSequence(const SequenceOptions& o, const SequencePosing&
       long b = -1;
       for (size_t i = 0; i < col.size(); ++i)
         if (b < 0 || col[i] < col[b]) b = static_cast<long>(i);
-      best_raw.push_back(b);
+      bool flat = true;  // a column of equal distances has no best
+      for (double x : col) flat = flat && x == col[0];
+      best_raw.push_back(flat ? -1 : b);
     }
     const size_t n = d[q].size();
     std::vector<double> score(n, inf);

@@ -46,6 +46,7 @@ Columns twoTraversals(size_t refs, size_t queries, uint32_t seed) {
     const double path = 3.0 + 1.1 * static_cast<double>(j) + 2.0 * std::sin(static_cast<double>(j) / 7.0);
     for (size_t i = 0; i < refs; ++i) d[j][i] = u(rng) + (std::abs(static_cast<double>(i) - path) < 1.0 ? -0.6 : 0.0);
   }
+  std::fill(d[20].begin(), d[20].end(), 0.7);  // a blank query: no best reference, no contrast
   return d;
 }
 
@@ -60,6 +61,7 @@ Columns oneSequence(size_t frames, size_t min_gap, uint32_t seed) {
     for (size_t i = 0; i < d[j].size(); ++i)
       d[j][i] = u(rng) + (j >= half && i + half == j ? -0.7 : 0.0);
   }
+  std::fill(d[frames - 12].begin(), d[frames - 12].end(), 0.7);  // a blank query
   return d;
 }
 
@@ -124,6 +126,32 @@ TEST(Sequence, HandComputedOpenSeqSlamCase) {
   EXPECT_EQ(got[1].first_column, 0u);
   EXPECT_EQ(got[1].trajectory, (std::vector<int64_t>{1, 2, 3}));
   EXPECT_EQ(got[2].matches.best[0].id, 3u);
+  // Velocity 1.5 (move 3 of ds 2): rows start + floor(1.5 k) = s, s + 1,
+  // s + 3. With D(i, j) = 1 + |i - p(j)| for the path p = 1, 2, 4, query 1
+  // sums 3 (1 + |s - 1|): the best start is 1, the match start + ds/2 = 2,
+  // the trajectory 1, 2, 4.
+  o.vmin = o.vmax = 1.5;
+  const int path[4] = {1, 2, 4, 5};
+  for (size_t j = 0; j < 4; ++j)
+    for (size_t i = 0; i < 6; ++i) d[j][i] = 1.0 + std::abs(static_cast<double>(i) - path[j]);
+  const auto fast = runMatcher(o, p, d, 10);
+  ASSERT_FALSE(fast[1].matches.best.empty());
+  EXPECT_EQ(fast[1].matches.best[0].id, 2u);
+  EXPECT_EQ(fast[1].trajectory, (std::vector<int64_t>{1, 2, 4}));
+}
+
+// A window of equal cells has no contrast, whatever its mean rounds to
+// (eleven 0.7s do not average to 0.7 in doubles); elsewhere a cell is its
+// distance from its window's mean in standard deviations.
+TEST(Sequence, FlatWindowsEnhanceToZero) {
+  std::vector<double> d(40, 0.7);
+  for (double x : ratvision::matching::enhancedColumn(d, 10)) EXPECT_EQ(x, 0.0);
+  for (size_t i = 0; i < 10; ++i) d[i] = 0.1 * static_cast<double>(i % 3);  // contrast only near the start
+  const std::vector<double> e = ratvision::matching::enhancedColumn(d, 10);
+  for (size_t i = 15; i < 40; ++i) EXPECT_EQ(e[i], 0.0) << i;  // windows within the flat run
+  // Cell 0's window is cells 0..5: 0, 0.1, 0.2, 0, 0.1, 0.2 (mean 0.1, sd sqrt(0.04 / 5)).
+  EXPECT_NEAR(e[0], -0.1 / std::sqrt(0.04 / 5), 1e-12);
+  EXPECT_EQ(ratvision::matching::enhancedColumn(d, 0), d);
 }
 
 // OpenSeqSLAM's defaults give moves 8..12 of ds 10; OpenSeqSLAM2.0's ds 15
@@ -267,6 +295,14 @@ TEST(SequenceOptions, BadOptionsAreOneLineNamingTheKey) {
   o = {};
   o.vmin = std::nan("");
   EXPECT_NE(configError(o).find("key 'vmin'"), std::string::npos);
+  o = {};
+  o.vmin = 0.4;
+  EXPECT_EQ(configError(o), "sequence: key 'vmin' = 0.4 is below 0.5, where OpenSeqSLAM's match (start + ds/2) can lie beyond the trajectory");
+  o.method = "traj";
+  EXPECT_EQ(configError(o), "");
+  o = {};
+  o.threshold = 1.0;
+  EXPECT_EQ(configError(o), "sequence: key 'threshold' = 1 would claim every query, also those with no distinct rival (score 1)");
   o = {};
   o.method = "seq";
   EXPECT_EQ(configError(o), "sequence: key 'method' = \"seq\" is not one of openseqslam, traj, cone, hybrid");
